@@ -1,0 +1,18 @@
+//! The campaign layer of crosswind: campaign files, sampling, the parallel
+//! runner, Parquet outputs, statistics, plots and the `crosswind` CLI.
+//!
+//! Only this crate knows about files, Parquet, rayon and randomness; the
+//! maths (`crosswind-core`) and the simulation (`crosswind-sim`) stay pure.
+
+pub mod cli;
+pub mod error;
+pub mod law_catalog;
+pub mod laws;
+pub mod output;
+pub mod paper_cmd;
+pub mod plot;
+pub mod runner;
+pub mod sampling;
+pub mod spec;
+pub mod stats;
+pub mod trial;

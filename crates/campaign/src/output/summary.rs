@@ -1,0 +1,156 @@
+//! `summary.parquet`: per-law statistics computed with polars (lazy) from
+//! `trials.parquet`, plus Clopper–Pearson intervals computed here.
+
+use crate::stats::clopper_pearson;
+use anyhow::{Context, Result, anyhow};
+use polars::prelude::*;
+use std::fs::File;
+use std::path::Path;
+
+/// One law's row of the summary.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LawSummary {
+    pub law: String,
+    pub trials: u64,
+    pub peak_mean_m: f64,
+    pub peak_median_m: f64,
+    pub peak_p95_m: f64,
+    pub peak_p99_m: f64,
+    pub peak_max_m: f64,
+    /// Trials with any time outside the band.
+    pub violations: u64,
+    pub violation_rate: f64,
+    pub violation_rate_lo95: f64,
+    pub violation_rate_hi95: f64,
+    pub effort_u2_mean: f64,
+    pub diverged: u64,
+}
+
+/// Computes the per-law summary of a trials table, in `law_order`.
+pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawSummary>> {
+    let lf =
+        LazyFrame::scan_parquet(PlRefPath::new(trials_parquet.to_string_lossy().as_ref()), ScanArgsParquet::default())
+            .map_err(|e| anyhow!("reading {}: {e}", trials_parquet.display()))?;
+    let q = |p: f64| col("peak_abs_error_m").quantile(lit(p), QuantileMethod::Linear);
+    let df = lf
+        .group_by([col("law")])
+        .agg([
+            len().alias("trials"),
+            col("peak_abs_error_m").mean().alias("peak_mean_m"),
+            q(0.5).alias("peak_median_m"),
+            q(0.95).alias("peak_p95_m"),
+            q(0.99).alias("peak_p99_m"),
+            col("peak_abs_error_m").max().alias("peak_max_m"),
+            col("time_outside_band_s").gt(lit(0.0)).sum().alias("violations"),
+            col("effort_u2").mean().alias("effort_u2_mean"),
+            col("status").eq(lit("diverged")).sum().alias("diverged"),
+        ])
+        .collect()
+        .map_err(|e| anyhow!("summarising {}: {e}", trials_parquet.display()))?;
+
+    let laws = df.column("law")?.str()?.clone();
+    let get_f = |name: &str| -> Result<Vec<f64>> {
+        let c = df.column(name)?.cast(&DataType::Float64)?;
+        Ok(c.f64()?.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    };
+    let get_u = |name: &str| -> Result<Vec<u64>> {
+        let c = df.column(name)?.cast(&DataType::UInt64)?;
+        Ok(c.u64()?.iter().map(|v| v.unwrap_or(0)).collect())
+    };
+    let (trials, violations, diverged) = (get_u("trials")?, get_u("violations")?, get_u("diverged")?);
+    let (mean, median, p95, p99, max, effort) = (
+        get_f("peak_mean_m")?,
+        get_f("peak_median_m")?,
+        get_f("peak_p95_m")?,
+        get_f("peak_p99_m")?,
+        get_f("peak_max_m")?,
+        get_f("effort_u2_mean")?,
+    );
+    let mut rows: Vec<LawSummary> = laws
+        .iter()
+        .enumerate()
+        .map(|(i, law)| {
+            let (lo, hi) = clopper_pearson(violations[i], trials[i], 0.05);
+            LawSummary {
+                law: law.unwrap_or_default().to_string(),
+                trials: trials[i],
+                peak_mean_m: mean[i],
+                peak_median_m: median[i],
+                peak_p95_m: p95[i],
+                peak_p99_m: p99[i],
+                peak_max_m: max[i],
+                violations: violations[i],
+                violation_rate: violations[i] as f64 / trials[i].max(1) as f64,
+                violation_rate_lo95: lo,
+                violation_rate_hi95: hi,
+                effort_u2_mean: effort[i],
+                diverged: diverged[i],
+            }
+        })
+        .collect();
+    rows.sort_by_key(|r| law_order.iter().position(|l| *l == r.law).unwrap_or(usize::MAX));
+    Ok(rows)
+}
+
+/// Writes the summary rows as `summary.parquet`.
+pub fn write_summary(path: &Path, rows: &[LawSummary]) -> Result<()> {
+    let f = |g: fn(&LawSummary) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
+    let u = |g: fn(&LawSummary) -> u64| rows.iter().map(g).collect::<Vec<u64>>();
+    let mut df = DataFrame::new(
+        rows.len(),
+        vec![
+            Column::new("law".into(), rows.iter().map(|r| r.law.clone()).collect::<Vec<_>>()),
+            Column::new("trials".into(), u(|r| r.trials)),
+            Column::new("peak_mean_m".into(), f(|r| r.peak_mean_m)),
+            Column::new("peak_median_m".into(), f(|r| r.peak_median_m)),
+            Column::new("peak_p95_m".into(), f(|r| r.peak_p95_m)),
+            Column::new("peak_p99_m".into(), f(|r| r.peak_p99_m)),
+            Column::new("peak_max_m".into(), f(|r| r.peak_max_m)),
+            Column::new("violations".into(), u(|r| r.violations)),
+            Column::new("violation_rate".into(), f(|r| r.violation_rate)),
+            Column::new("violation_rate_lo95".into(), f(|r| r.violation_rate_lo95)),
+            Column::new("violation_rate_hi95".into(), f(|r| r.violation_rate_hi95)),
+            Column::new("effort_u2_mean".into(), f(|r| r.effort_u2_mean)),
+            Column::new("diverged".into(), u(|r| r.diverged)),
+        ],
+    )?;
+    let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    ParquetWriter::new(file).finish(&mut df)?;
+    Ok(())
+}
+
+/// The summary as an aligned text table.
+pub fn format_table(rows: &[LawSummary]) -> String {
+    let mut out = String::new();
+    out.push_str(&format!(
+        "{:<16} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}  {:>24} {:>11} {:>8}\n",
+        "law",
+        "trials",
+        "mean m",
+        "median m",
+        "p95 m",
+        "p99 m",
+        "max m",
+        "violation rate [95% CI]",
+        "effort u²",
+        "diverged"
+    ));
+    for r in rows {
+        out.push_str(&format!(
+            "{:<16} {:>7} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3}  {:>6.2}% [{:>5.2}, {:>5.2}]% {:>11.1} {:>8}\n",
+            r.law,
+            r.trials,
+            r.peak_mean_m,
+            r.peak_median_m,
+            r.peak_p95_m,
+            r.peak_p99_m,
+            r.peak_max_m,
+            100.0 * r.violation_rate,
+            100.0 * r.violation_rate_lo95,
+            100.0 * r.violation_rate_hi95,
+            r.effort_u2_mean,
+            r.diverged
+        ));
+    }
+    out
+}

@@ -1,0 +1,202 @@
+//! The `trials.parquet` table: schema, row-group streaming, metadata.
+
+use super::{VERSION, meta};
+use crate::spec::Campaign;
+use crate::trial::TrialResult;
+use anyhow::{Context, Result};
+use polars::io::parquet::write::{BatchedWriter, KeyValueMetadata, ParquetCompression, ParquetWriter};
+use polars::prelude::*;
+use std::fs::File;
+use std::path::Path;
+
+/// Column buffers for one block of rows, in (trial, law) order.
+pub struct TableBuilder {
+    gust_count: usize,
+    trial: Vec<u64>,
+    law: Vec<String>,
+    wind_speed_mps: Vec<f64>,
+    wind_dir_deg: Vec<f64>,
+    wind_dir_rel_path_deg: Vec<f64>,
+    /// Per gust k: amplitude, onset, duration, direction.
+    gusts: Vec<[Vec<Option<f64>>; 4]>,
+    offset_cross_m: Vec<f64>,
+    offset_heading_deg: Vec<f64>,
+    offset_along_m: Vec<f64>,
+    peak_abs_error_m: Vec<f64>,
+    rms_error_m: Vec<f64>,
+    mean_abs_error_m: Vec<f64>,
+    time_outside_band_s: Vec<f64>,
+    band_exits: Vec<u32>,
+    first_exit_s: Vec<Option<f64>>,
+    settle_time_s: Vec<f64>,
+    effort_u2: Vec<f64>,
+    effort_abs_u: Vec<f64>,
+    saturated_fraction: Vec<f64>,
+    final_abs_error_m: Vec<f64>,
+    simulated_s: Vec<f64>,
+    status: Vec<&'static str>,
+}
+
+/// Names of the four columns of gust `k` (0-based): the first gust has the
+/// plain names of the campaign issue, later ones a number (`gust2_...`).
+pub fn gust_column_names(k: usize) -> [String; 4] {
+    let p = if k == 0 { "gust".to_string() } else { format!("gust{}", k + 1) };
+    [format!("{p}_amplitude_mps"), format!("{p}_onset_s"), format!("{p}_duration_s"), format!("{p}_dir_deg")]
+}
+
+impl TableBuilder {
+    pub fn new(campaign: &Campaign) -> Self {
+        let gust_count = campaign.inputs.gust.as_ref().map(|g| g.count as usize).unwrap_or(0).max(1);
+        Self::empty(gust_count)
+    }
+
+    pub fn len(&self) -> usize {
+        self.trial.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.trial.is_empty()
+    }
+
+    /// Appends one row per law of `result`.
+    pub fn push(&mut self, campaign: &Campaign, result: &TrialResult) {
+        let inp = &result.inputs;
+        for (entry, m) in campaign.laws.iter().zip(&result.metrics) {
+            self.trial.push(inp.trial);
+            self.law.push(entry.label.clone());
+            self.wind_speed_mps.push(inp.wind_speed_mps);
+            self.wind_dir_deg.push(inp.wind_dir_deg);
+            self.wind_dir_rel_path_deg.push(inp.wind_dir_rel_path_deg);
+            for k in 0..self.gust_count {
+                let g = inp.gusts.get(k);
+                let cols = &mut self.gusts[k];
+                // No gust: zero amplitude, the other gust inputs null.
+                cols[0].push(Some(g.map(|g| g.amplitude_mps).unwrap_or(0.0)));
+                cols[1].push(g.map(|g| g.onset_s));
+                cols[2].push(g.map(|g| g.duration_s));
+                cols[3].push(g.map(|g| g.direction_deg));
+            }
+            self.offset_cross_m.push(inp.offset_cross_m);
+            self.offset_heading_deg.push(inp.offset_heading_deg);
+            self.offset_along_m.push(inp.offset_along_m);
+            self.peak_abs_error_m.push(m.peak_abs_error_m);
+            self.rms_error_m.push(m.rms_error_m);
+            self.mean_abs_error_m.push(m.mean_abs_error_m);
+            self.time_outside_band_s.push(m.time_outside_band_s);
+            self.band_exits.push(m.band_exits);
+            self.first_exit_s.push(m.first_exit_s);
+            self.settle_time_s.push(m.settle_time_s);
+            self.effort_u2.push(m.effort_u2);
+            self.effort_abs_u.push(m.effort_abs_u);
+            self.saturated_fraction.push(m.saturated_fraction);
+            self.final_abs_error_m.push(m.final_abs_error_m);
+            self.simulated_s.push(m.simulated_s);
+            self.status.push(m.status.as_str());
+        }
+    }
+
+    /// Builds the block's DataFrame and empties the buffers.
+    pub fn take_frame(&mut self) -> Result<DataFrame> {
+        let height = self.len();
+        let t = std::mem::replace(self, Self::empty(self.gust_count));
+        let mut cols: Vec<Column> = vec![
+            Column::new("trial".into(), t.trial),
+            Column::new("law".into(), t.law),
+            Column::new("wind_speed_mps".into(), t.wind_speed_mps),
+            Column::new("wind_dir_deg".into(), t.wind_dir_deg),
+            Column::new("wind_dir_rel_path_deg".into(), t.wind_dir_rel_path_deg),
+        ];
+        for (k, g) in t.gusts.into_iter().enumerate() {
+            let names = gust_column_names(k);
+            for (name, values) in names.into_iter().zip(g) {
+                cols.push(Column::new(name.into(), values));
+            }
+        }
+        cols.extend([
+            Column::new("offset_cross_m".into(), t.offset_cross_m),
+            Column::new("offset_heading_deg".into(), t.offset_heading_deg),
+            Column::new("offset_along_m".into(), t.offset_along_m),
+            Column::new("peak_abs_error_m".into(), t.peak_abs_error_m),
+            Column::new("rms_error_m".into(), t.rms_error_m),
+            Column::new("mean_abs_error_m".into(), t.mean_abs_error_m),
+            Column::new("time_outside_band_s".into(), t.time_outside_band_s),
+            Column::new("band_exits".into(), t.band_exits),
+            Column::new("first_exit_s".into(), t.first_exit_s),
+            Column::new("settle_time_s".into(), t.settle_time_s),
+            Column::new("effort_u2".into(), t.effort_u2),
+            Column::new("effort_abs_u".into(), t.effort_abs_u),
+            Column::new("saturated_fraction".into(), t.saturated_fraction),
+            Column::new("final_abs_error_m".into(), t.final_abs_error_m),
+            Column::new("simulated_s".into(), t.simulated_s),
+            Column::new("status".into(), t.status),
+        ]);
+        Ok(DataFrame::new(height, cols)?)
+    }
+
+    fn empty(gust_count: usize) -> Self {
+        Self {
+            gust_count,
+            trial: vec![],
+            law: vec![],
+            wind_speed_mps: vec![],
+            wind_dir_deg: vec![],
+            wind_dir_rel_path_deg: vec![],
+            gusts: (0..gust_count).map(|_| Default::default()).collect(),
+            offset_cross_m: vec![],
+            offset_heading_deg: vec![],
+            offset_along_m: vec![],
+            peak_abs_error_m: vec![],
+            rms_error_m: vec![],
+            mean_abs_error_m: vec![],
+            time_outside_band_s: vec![],
+            band_exits: vec![],
+            first_exit_s: vec![],
+            settle_time_s: vec![],
+            effort_u2: vec![],
+            effort_abs_u: vec![],
+            saturated_fraction: vec![],
+            final_abs_error_m: vec![],
+            simulated_s: vec![],
+            status: vec![],
+        }
+    }
+}
+
+/// Streams `trials.parquet`: one row group per written block.
+pub struct TrialsWriter {
+    writer: BatchedWriter<File>,
+    rows: u64,
+}
+
+impl TrialsWriter {
+    /// Creates the file; the footer carries the campaign text, seed, version.
+    pub fn create(path: &Path, campaign: &Campaign, schema: &Schema) -> Result<Self> {
+        let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let labels: Vec<&str> = campaign.laws.iter().map(|l| l.label.as_str()).collect();
+        let kv = vec![
+            (meta::CAMPAIGN_TOML.to_string(), campaign.source_text.clone()),
+            (meta::SEED.to_string(), campaign.seed.to_string()),
+            (meta::VERSION.to_string(), VERSION.to_string()),
+            (meta::TRIALS.to_string(), campaign.trials.to_string()),
+            (meta::DT_S.to_string(), campaign.sim.dt_s().to_string()),
+            (meta::LAWS.to_string(), serde_json::to_string(&labels)?),
+        ];
+        let writer = ParquetWriter::new(file)
+            .with_compression(ParquetCompression::Zstd(None))
+            .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
+            .batched(schema)?;
+        Ok(Self { writer, rows: 0 })
+    }
+
+    pub fn write(&mut self, frame: &DataFrame) -> Result<()> {
+        self.writer.write_batch(frame)?;
+        self.rows += frame.height() as u64;
+        Ok(())
+    }
+
+    /// Writes the footer; returns the row count.
+    pub fn finish(self) -> Result<u64> {
+        self.writer.finish()?;
+        Ok(self.rows)
+    }
+}

@@ -1,0 +1,134 @@
+//! SVG line charts (plotters, SVG backend only: no system fonts needed, text
+//! is emitted as `<text font-family="sans-serif">`).
+
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Colours of the paper's figures: AOGL blue, NLGL red; then a palette.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+pub const GREY: RGBColor = RGBColor(150, 150, 150);
+
+/// One line of a chart.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: RGBColor,
+    pub width: u32,
+    /// Draw as points instead of a line.
+    pub scatter: bool,
+}
+
+impl Series {
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self { label: label.into(), points, color, width: 2, scatter: false }
+    }
+}
+
+/// A chart description.
+#[derive(Debug, Clone)]
+pub struct Chart<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub series: Vec<Series>,
+    /// Equal scale on both axes (trajectories).
+    pub equal_aspect: bool,
+    pub size: (u32, u32),
+}
+
+impl<'a> Chart<'a> {
+    pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str) -> Self {
+        Self { title, x_label, y_label, series: vec![], equal_aspect: false, size: (900, 520) }
+    }
+}
+
+fn bounds(series: &[Series]) -> (f64, f64, f64, f64) {
+    let mut b = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(x, y) in &s.points {
+            if x.is_finite() && y.is_finite() {
+                b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
+            }
+        }
+    }
+    if !b.0.is_finite() {
+        return (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = |lo: f64, hi: f64| {
+        let span = (hi - lo).abs().max(1e-9);
+        (lo - 0.05 * span, hi + 0.05 * span)
+    };
+    let (x0, x1) = pad(b.0, b.1);
+    let (y0, y1) = pad(b.2, b.3);
+    (x0, x1, y0, y1)
+}
+
+/// Draws `chart` into an SVG file.
+pub fn draw(path: &Path, chart: &Chart<'_>) -> Result<()> {
+    let e = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
+    let (mut x0, mut x1, mut y0, mut y1) = bounds(&chart.series);
+    let plot_w = chart.size.0 as f64 - 90.0;
+    let plot_h = chart.size.1 as f64 - 100.0;
+    if chart.equal_aspect {
+        // Widen the narrower axis so one metre is the same length on both.
+        let sx = (x1 - x0) / plot_w;
+        let sy = (y1 - y0) / plot_h;
+        if sx > sy {
+            let mid = 0.5 * (y0 + y1);
+            let half = 0.5 * sx * plot_h;
+            (y0, y1) = (mid - half, mid + half);
+        } else {
+            let mid = 0.5 * (x0 + x1);
+            let half = 0.5 * sy * plot_w;
+            (x0, x1) = (mid - half, mid + half);
+        }
+    }
+    let root = SVGBackend::new(path, chart.size).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut c = ChartBuilder::on(&root)
+        .caption(chart.title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(65)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|x| e(&x))?;
+    c.configure_mesh()
+        .x_desc(chart.x_label)
+        .y_desc(chart.y_label)
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|x| e(&x))?;
+    for s in &chart.series {
+        let color = s.color;
+        let style = color.stroke_width(s.width);
+        let anno = if s.scatter {
+            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(|x| e(&x))?
+        } else {
+            c.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(|x| e(&x))?
+        };
+        if !s.label.is_empty() {
+            anno.label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
+        }
+    }
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}

@@ -1,0 +1,175 @@
+//! Guidance laws: from the vehicle's situation to a lateral-acceleration command.
+//!
+//! Every law implements [`GuidanceLaw`] and lives in its own file. A law
+//! returns the *unclipped* lateral acceleration in m/s² (positive = left
+//! turn); the vehicle model applies its own limit, so every law is clipped
+//! identically (paper.md §7 item 4). Laws must return a finite command for
+//! every finite input: the campaign runs millions of steps in conditions no
+//! one checked by hand, and one NaN would poison a whole trial.
+
+pub mod aogl;
+pub mod carrot;
+pub mod l1;
+pub mod lqr;
+pub mod nlgl;
+pub mod npfg;
+pub mod plos;
+pub mod vector_field;
+
+pub use aogl::{Aogl, Q11Form};
+pub use carrot::Carrot;
+pub use l1::{L1, L1Preset};
+pub use lqr::Lqr;
+pub use nlgl::{Nlgl, SpeedReference};
+pub use npfg::{HeadingReference, Npfg, NpfgParams, RegulationReference};
+pub use plos::{Plos, PlosGains};
+pub use vector_field::VectorField;
+
+use crate::path::{Path, PathFrame};
+use crate::vec2::Vec2;
+
+/// Largest magnitude any law may return, m/s². Far above any airframe's
+/// limit, it only exists so that a command is never infinite.
+pub const COMMAND_ABS_MAX_MPS2: f64 = 1.0e6;
+
+/// What a law may observe at one guidance update.
+#[derive(Debug, Clone, Copy)]
+pub struct GuidanceInput<'a> {
+    /// The path being followed.
+    pub path: &'a Path,
+    /// `path.locate(position_m)`, computed once per step for all consumers.
+    pub frame: PathFrame,
+    /// Position, m.
+    pub position_m: Vec2,
+    /// Ground velocity (GPS), m/s.
+    pub ground_velocity_mps: Vec2,
+    /// Unit vector along the air-relative heading ψ.
+    pub heading: Vec2,
+    /// Airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// The wind the law is told about (estimate), m/s; laws that are not wind-aware ignore it.
+    pub wind_estimate_mps: Vec2,
+    /// Time since the start of the trial, s.
+    pub time_s: f64,
+    /// Guidance update interval, s (for laws with internal state).
+    pub dt_s: f64,
+}
+
+impl GuidanceInput<'_> {
+    /// Cross-track error d, m (positive left of travel).
+    #[inline]
+    pub fn cross_track_m(&self) -> f64 {
+        self.frame.cross_track_m
+    }
+
+    /// Cross-track rate ḋ = n̂·v_g, m/s (paper eq. 36).
+    #[inline]
+    pub fn cross_track_rate_mps(&self) -> f64 {
+        self.frame.cross_track_rate(self.ground_velocity_mps)
+    }
+}
+
+/// A path-following guidance law.
+///
+/// `command` takes `&mut self` so that laws with memory (integrators,
+/// filters) fit the same interface; `reset` returns them to their initial
+/// state before a new trial.
+pub trait GuidanceLaw {
+    /// Short machine name, as used in campaign files (`"aogl"`).
+    fn name(&self) -> &'static str;
+
+    /// Lateral acceleration command, m/s², positive = turn left, unclipped.
+    fn command(&mut self, input: &GuidanceInput<'_>) -> f64;
+
+    /// Clears any internal state.
+    fn reset(&mut self) {}
+
+    /// Airspeed the law asks for, m/s, if it commands airspeed (NPFG does);
+    /// read after `command`. A constant-airspeed vehicle ignores it.
+    fn airspeed_command_mps(&self) -> Option<f64> {
+        None
+    }
+}
+
+impl<T: GuidanceLaw + ?Sized> GuidanceLaw for Box<T> {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+    fn command(&mut self, input: &GuidanceInput<'_>) -> f64 {
+        (**self).command(input)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn airspeed_command_mps(&self) -> Option<f64> {
+        (**self).airspeed_command_mps()
+    }
+}
+
+/// Makes a command finite: NaN becomes 0 (no information, fly straight) and
+/// magnitudes are bounded by [`COMMAND_ABS_MAX_MPS2`].
+#[inline]
+pub fn finite_command(u_mps2: f64) -> f64 {
+    // max/min rather than clamp: no bounds assertion in the step loop.
+    if u_mps2.is_nan() { 0.0 } else { u_mps2.max(-COMMAND_ABS_MAX_MPS2).min(COMMAND_ABS_MAX_MPS2) }
+}
+
+#[cfg(test)]
+pub(crate) mod test_support {
+    use super::*;
+    use crate::path::PathGeometry;
+
+    /// Builds an input for a vehicle at `position_m` with heading `psi_rad`,
+    /// airspeed `v`, and true (= estimated) wind `wind`.
+    pub fn input_at(path: &Path, position_m: Vec2, psi_rad: f64, v: f64, wind: Vec2) -> GuidanceInput<'_> {
+        let heading = Vec2::from_angle(psi_rad);
+        GuidanceInput {
+            path,
+            frame: path.locate(position_m),
+            position_m,
+            ground_velocity_mps: heading * v + wind,
+            heading,
+            airspeed_mps: v,
+            wind_estimate_mps: wind,
+            time_s: 0.0,
+            dt_s: 0.01,
+        }
+    }
+
+    /// A deterministic stream of awkward but finite numbers for property tests.
+    pub fn awkward_values() -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            1e-12,
+            -1e-12,
+            1.0,
+            -1.0,
+            3.999999999999,
+            4.0,
+            4.000000000001,
+            -4.0,
+            250.0,
+            1e6,
+            -1e6,
+            1e150,
+            -1e150,
+            1e300,
+            -1e300,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+        ];
+        // A small linear-congruential sweep adds variety without randomness.
+        let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..40 {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let mant = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let exp = ((s >> 3) % 12) as i32 - 3;
+            v.push(mant * 10f64.powi(exp));
+        }
+        v
+    }
+}

@@ -1,0 +1,66 @@
+//! Per-step cost of the simulation loop, per law (divan).
+//!
+//! Run: `cargo bench -p crosswind-sim --bench step`. Each iteration is one
+//! 60 s trial at dt = 0.01 s (6000 steps) on the paper's line in 0.3v
+//! crosswind plus a heading error; divan reports the time per trial and the
+//! steps per second.
+
+use crosswind_core::guidance::{Aogl, Lqr, Nlgl};
+use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
+use crosswind_sim::{ConstantWind, InitialState, NoRecord, SimConfig, VehicleParams, simulate, simulate_lanes};
+use divan::counter::ItemsCount;
+use std::f64::consts::FRAC_PI_4;
+
+fn main() {
+    divan::main();
+}
+
+const STEPS: usize = 6000;
+
+fn run<L: GuidanceLaw>(law: &mut L) -> f64 {
+    let cfg = SimConfig::new(0.01, 60.0, 4.0).unwrap();
+    let path = Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap());
+    let mut wind = ConstantWind::towards(7.5, 2.0);
+    let init = InitialState { position_m: Vec2::new(0.0, 2.0), heading_rad: FRAC_PI_4 + 0.1 };
+    simulate(&cfg, VehicleParams::paper(), &path, law, &mut wind, init, &mut NoRecord).peak_abs_error_m
+}
+
+#[divan::bench]
+fn aogl(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Aogl::default())));
+}
+
+#[divan::bench]
+fn nlgl(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Nlgl::default())));
+}
+
+#[divan::bench]
+fn lqr(b: divan::Bencher) {
+    let law = Lqr::new(1.0, 5.0, 1.0).unwrap();
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut law.clone())));
+}
+
+fn run_lanes<L: GuidanceLaw + Clone, const N: usize>(law: &L) -> f64 {
+    let cfg = SimConfig::new(0.01, 60.0, 4.0).unwrap();
+    let path = Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap());
+    let mut winds: [ConstantWind; N] = std::array::from_fn(|i| ConstantWind::towards(7.5, 2.0 + 0.1 * i as f64));
+    let inits: [InitialState; N] = std::array::from_fn(|i| InitialState {
+        position_m: Vec2::new(0.0, 2.0 + i as f64),
+        heading_rad: FRAC_PI_4 + 0.1,
+    });
+    let mut laws: [L; N] = std::array::from_fn(|_| law.clone());
+    let m = simulate_lanes(&cfg, VehicleParams::paper(), &path, &mut laws, &mut winds, &inits);
+    m.iter().map(|x| x.peak_abs_error_m).sum()
+}
+
+/// Four trials in lock-step (what the campaign runner does).
+#[divan::bench(consts = [2, 4])]
+fn aogl_lanes<const N: usize>(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS * N)).bench(|| run_lanes::<_, N>(divan::black_box(&Aogl::default())));
+}
+
+#[divan::bench(consts = [2, 4])]
+fn nlgl_lanes<const N: usize>(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS * N)).bench(|| run_lanes::<_, N>(divan::black_box(&Nlgl::default())));
+}

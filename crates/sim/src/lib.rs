@@ -1,0 +1,20 @@
+//! Simulation of crosswind: the vehicle, the wind, the fixed-step loop and
+//! the per-trial metrics.
+//!
+//! Deterministic and allocation-free per step: a trial is a pure function
+//! of its configuration, its initial state and its wind model. Randomness
+//! (sampling conditions, turbulence seeds) is the campaign crate's business;
+//! this crate only consumes what it is given.
+
+pub mod metrics;
+pub mod paper;
+pub mod record;
+pub mod simulate;
+pub mod vehicle;
+pub mod wind;
+
+pub use metrics::{TrialMetrics, TrialStatus};
+pub use record::{NoRecord, Observer, Sample, TimeSeries};
+pub use simulate::{InitialState, SimConfig, SimError, simulate, simulate_lanes};
+pub use vehicle::{Vehicle, VehicleParams, VehicleState};
+pub use wind::{ConstantWind, GustShape, OneMinusCosineGust, SteadyWithGusts, WindModel};

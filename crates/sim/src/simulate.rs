@@ -1,0 +1,444 @@
+//! The fixed-step simulation loop.
+
+use crate::metrics::{MetricsAccumulator, TrialMetrics};
+use crate::record::{Observer, Sample};
+use crate::vehicle::{Vehicle, VehicleParams, VehicleState};
+use crate::wind::WindModel;
+use crosswind_core::{GuidanceInput, GuidanceLaw, InvalidParameter, Path, PathGeometry, Vec2};
+use thiserror::Error;
+
+/// Why a simulation could not be configured.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    #[error(transparent)]
+    Parameter(#[from] InvalidParameter),
+    #[error("duration_s / dt_s = {0} steps is more than crosswind runs in one trial (1e9)")]
+    TooManySteps(f64),
+}
+
+/// Step, horizon, error band and the divergence guard of one trial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    dt_s: f64,
+    steps: u64,
+    band_m: f64,
+    divergence_limit_m: f64,
+}
+
+/// Default |d| beyond which a trial is declared diverged and stopped, m.
+pub const DEFAULT_DIVERGENCE_LIMIT_M: f64 = 5_000.0;
+
+impl SimConfig {
+    /// `duration_s` is rounded to a whole number of steps.
+    pub fn new(dt_s: f64, duration_s: f64, band_m: f64) -> Result<Self, SimError> {
+        InvalidParameter::require_positive("dt_s", dt_s)?;
+        InvalidParameter::require_positive("duration_s", duration_s)?;
+        InvalidParameter::require_positive("band_m", band_m)?;
+        let steps = (duration_s / dt_s).round();
+        if steps > 1e9 {
+            return Err(SimError::TooManySteps(steps));
+        }
+        Ok(Self { dt_s, steps: (steps as u64).max(1), band_m, divergence_limit_m: DEFAULT_DIVERGENCE_LIMIT_M })
+    }
+
+    pub fn with_divergence_limit(mut self, limit_m: f64) -> Result<Self, SimError> {
+        self.divergence_limit_m = InvalidParameter::require_positive("divergence_limit_m", limit_m)?;
+        Ok(self)
+    }
+
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn duration_s(&self) -> f64 {
+        self.steps as f64 * self.dt_s
+    }
+    pub fn band_m(&self) -> f64 {
+        self.band_m
+    }
+    pub fn divergence_limit_m(&self) -> f64 {
+        self.divergence_limit_m
+    }
+}
+
+/// Where and how a trial starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InitialState {
+    pub position_m: Vec2,
+    pub heading_rad: f64,
+}
+
+/// One trial in flight: the vehicle, its running metrics, and whether it stopped.
+///
+/// Both [`simulate`] and [`simulate_lanes`] advance trials through
+/// [`Lane::step`], so a trial's numbers are the same bits whichever runs it.
+#[derive(Debug, Clone, Copy)]
+struct Lane {
+    veh: Vehicle,
+    acc: MetricsAccumulator,
+    diverged: bool,
+}
+
+impl Lane {
+    fn new(config: &SimConfig, vehicle: VehicleParams, initial: InitialState) -> Self {
+        Self {
+            veh: Vehicle::new(vehicle, VehicleState::new(initial.position_m, initial.heading_rad)),
+            acc: MetricsAccumulator::new(config.band_m, config.dt_s),
+            diverged: false,
+        }
+    }
+
+    /// Step `k` (t = k·dt); does nothing once the lane has diverged.
+    #[inline(always)]
+    fn step<L, W, O>(&mut self, k: u64, config: &SimConfig, path: &Path, law: &mut L, wind: &mut W, observer: &mut O)
+    where
+        L: GuidanceLaw + ?Sized,
+        W: WindModel + ?Sized,
+        O: Observer + ?Sized,
+    {
+        if self.diverged {
+            return;
+        }
+        let dt = config.dt_s;
+        let params = self.veh.params;
+        let t = k as f64 * dt;
+        let p = self.veh.state.position_m;
+        let w = wind.wind_mps(t, p);
+        let vg = self.veh.ground_velocity(w);
+        let frame = path.locate(p);
+        let d = frame.cross_track_m;
+        // Written so that a NaN d also counts as diverged. A non-finite
+        // velocity makes the position, hence d, non-finite one step later.
+        let inside = d.abs() <= config.divergence_limit_m;
+        if !inside {
+            self.diverged = true;
+            return;
+        }
+        let input = GuidanceInput {
+            path,
+            frame,
+            position_m: p,
+            ground_velocity_mps: vg,
+            heading: self.veh.state.heading,
+            airspeed_mps: params.airspeed_mps(),
+            wind_estimate_mps: w,
+            time_s: t,
+            dt_s: dt,
+        };
+        let u_raw = law.command(&input);
+        let u = self.veh.clip(u_raw);
+        let saturated = u_raw.abs() > params.u_max_mps2();
+        self.acc.observe(t, d, u, saturated);
+        observer.record(&Sample {
+            time_s: t,
+            position_m: p,
+            heading_rad: self.veh.state.heading_rad,
+            cross_track_m: d,
+            cross_track_rate_mps: frame.cross_track_rate(vg),
+            command_mps2: u,
+            wind_mps: w,
+        });
+        self.veh.advance(u, w, dt);
+    }
+
+    fn finish(self, config: &SimConfig, path: &Path) -> TrialMetrics {
+        let final_d = path.locate(self.veh.state.position_m).cross_track_m;
+        let diverged = self.diverged || !final_d.is_finite() || final_d.abs() > config.divergence_limit_m;
+        self.acc.finish(final_d, diverged)
+    }
+}
+
+/// Runs one trial of one law and returns its metrics.
+///
+/// Each step (t = k·dt): evaluate the wind, locate the vehicle on the path,
+/// ask the law for u, clip it to ±u_max, record, then advance the vehicle
+/// over dt with u and the wind held (zero-order hold; exact arc
+/// integration, see [`Vehicle::advance`]). A non-finite state or |d| beyond
+/// the divergence limit ends the trial with status `diverged`.
+///
+/// Generic over law, wind and observer so that a campaign's loop is
+/// monomorphised and allocation-free.
+pub fn simulate<L, W, O>(
+    config: &SimConfig,
+    vehicle: VehicleParams,
+    path: &Path,
+    law: &mut L,
+    wind: &mut W,
+    initial: InitialState,
+    observer: &mut O,
+) -> TrialMetrics
+where
+    L: GuidanceLaw + ?Sized,
+    W: WindModel + ?Sized,
+    O: Observer + ?Sized,
+{
+    law.reset();
+    wind.reset();
+    let mut lane = Lane::new(config, vehicle, initial);
+    for k in 0..config.steps {
+        lane.step(k, config, path, law, wind, observer);
+        if lane.diverged {
+            break;
+        }
+    }
+    lane.finish(config, path)
+}
+
+/// Runs `N` independent trials in lock-step, one step of each in turn.
+///
+/// A single trial's step is a serial chain of dependent floating-point
+/// operations (latency-bound, performance.md); interleaving `N` independent
+/// chains lets the processor overlap them. Each lane performs exactly the
+/// operations [`simulate`] would, so the metrics are bit-identical to N
+/// separate calls (a test checks it).
+pub fn simulate_lanes<L, W, const N: usize>(
+    config: &SimConfig,
+    vehicle: VehicleParams,
+    path: &Path,
+    laws: &mut [L; N],
+    winds: &mut [W; N],
+    initial: &[InitialState; N],
+) -> [TrialMetrics; N]
+where
+    L: GuidanceLaw,
+    W: WindModel,
+{
+    let mut lanes: [Lane; N] = std::array::from_fn(|i| Lane::new(config, vehicle, initial[i]));
+    for i in 0..N {
+        laws[i].reset();
+        winds[i].reset();
+    }
+    for k in 0..config.steps {
+        for i in 0..N {
+            lanes[i].step(k, config, path, &mut laws[i], &mut winds[i], &mut crate::record::NoRecord);
+        }
+        if lanes.iter().all(|l| l.diverged) {
+            break;
+        }
+    }
+    std::array::from_fn(|i| lanes[i].finish(config, path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::TrialStatus;
+    use crate::record::{NoRecord, TimeSeries};
+    use crate::wind::ConstantWind;
+    use crosswind_core::guidance::{Aogl, Nlgl};
+    use crosswind_core::{Line, Orbit, OrbitDirection};
+    use std::f64::consts::FRAC_PI_4;
+
+    fn line() -> Path {
+        Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap())
+    }
+
+    /// A law that always asks for the same command.
+    struct Constant(f64);
+    impl GuidanceLaw for Constant {
+        fn name(&self) -> &'static str {
+            "constant"
+        }
+        fn command(&mut self, _input: &GuidanceInput<'_>) -> f64 {
+            self.0
+        }
+    }
+
+    #[test]
+    fn on_path_in_calm_air_nothing_happens() {
+        let cfg = SimConfig::new(0.01, 20.0, 4.0).unwrap();
+        let init = InitialState { position_m: Vec2::ZERO, heading_rad: FRAC_PI_4 };
+        let m = simulate(
+            &cfg,
+            VehicleParams::paper(),
+            &line(),
+            &mut Aogl::default(),
+            &mut ConstantWind::calm(),
+            init,
+            &mut NoRecord,
+        );
+        assert!(m.peak_abs_error_m < 1e-12);
+        assert!(m.effort_u2 < 1e-20);
+        assert_eq!(m.status, TrialStatus::Ok);
+        assert_eq!(cfg.steps(), 2000);
+    }
+
+    #[test]
+    fn saturation_is_counted_and_applied() {
+        // The law asks for 20 m/s² against an 8.33 m/s² limit: every step saturates
+        // and the effort is that of the limit.
+        let cfg = SimConfig::new(0.01, 1.0, 4.0).unwrap();
+        let init = InitialState { position_m: Vec2::ZERO, heading_rad: 0.0 };
+        let path = Path::Line(Line::new(Vec2::ZERO, 0.0).unwrap());
+        let m = simulate(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut Constant(20.0),
+            &mut ConstantWind::calm(),
+            init,
+            &mut NoRecord,
+        );
+        assert_eq!(m.saturated_fraction, 1.0);
+        let umax = VehicleParams::paper().u_max_mps2();
+        assert!((m.effort_u2 - umax * umax).abs() < 1e-9);
+        // After 1 s of a 75 m-radius left turn, d = r(1 − cos(v t / r)).
+        let r = 75.0;
+        assert!((m.final_abs_error_m - r * (1.0 - (25.0f64 / r).cos())).abs() < 1e-9);
+    }
+
+    #[test]
+    fn divergence_stops_the_trial() {
+        let cfg = SimConfig::new(0.01, 1000.0, 4.0).unwrap().with_divergence_limit(100.0).unwrap();
+        let init = InitialState { position_m: Vec2::ZERO, heading_rad: FRAC_PI_4 + 1.0 };
+        let m = simulate(
+            &cfg,
+            VehicleParams::paper(),
+            &line(),
+            &mut Constant(0.0),
+            &mut ConstantWind::calm(),
+            init,
+            &mut NoRecord,
+        );
+        assert_eq!(m.status, TrialStatus::Diverged);
+        assert!(m.simulated_s < 10.0);
+    }
+
+    #[test]
+    fn recorder_sees_every_step() {
+        let cfg = SimConfig::new(0.01, 2.0, 4.0).unwrap();
+        let init = InitialState { position_m: Vec2::new(0.0, 10.0), heading_rad: FRAC_PI_4 };
+        let mut rec = TimeSeries::new(1);
+        let a = simulate(
+            &cfg,
+            VehicleParams::paper(),
+            &line(),
+            &mut Nlgl::default(),
+            &mut ConstantWind::calm(),
+            init,
+            &mut rec,
+        );
+        let b = simulate(
+            &cfg,
+            VehicleParams::paper(),
+            &line(),
+            &mut Nlgl::default(),
+            &mut ConstantWind::calm(),
+            init,
+            &mut NoRecord,
+        );
+        assert_eq!(rec.samples.len(), 200);
+        assert_eq!(a, b, "recording must not change the result");
+        let peak = rec.samples.iter().map(|s| s.cross_track_m.abs()).fold(0.0, f64::max);
+        assert!(peak <= a.peak_abs_error_m);
+    }
+
+    #[test]
+    fn both_laws_capture_the_orbit_from_an_offset() {
+        let path = Path::Orbit(Orbit::new(Vec2::ZERO, 250.0, OrbitDirection::CounterClockwise).unwrap());
+        let cfg = SimConfig::new(0.01, 120.0, 4.0).unwrap();
+        let init = InitialState { position_m: Vec2::new(280.0, 0.0), heading_rad: std::f64::consts::FRAC_PI_2 };
+        let nlgl = simulate(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut Nlgl::default(),
+            &mut ConstantWind::calm(),
+            init,
+            &mut NoRecord,
+        );
+        assert_eq!(nlgl.status, TrialStatus::Ok);
+        assert!(nlgl.final_abs_error_m < 0.5, "{nlgl:?}");
+        // AOGL has no curvature feed-forward: it settles where q1·d supplies the
+        // centripetal acceleration of the circle it flies (radius R − d, outside),
+        // on the weak side of its asymmetric weight (d < 0 on a CCW orbit):
+        // d = −(v²/(R − d))/q1(d), q1² = d_b/(d_b − d), a fixed point near −3.35 m.
+        let mut d: f64 = 0.0;
+        for _ in 0..100 {
+            d = -(625.0 / (250.0 - d)) / (4.0 / (4.0 - d)).sqrt();
+        }
+        let aogl = simulate(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut Aogl::default(),
+            &mut ConstantWind::calm(),
+            init,
+            &mut NoRecord,
+        );
+        assert_eq!(aogl.status, TrialStatus::Ok);
+        assert!((aogl.final_abs_error_m - d.abs()).abs() < 0.01, "{aogl:?} vs {d}");
+    }
+
+    #[test]
+    fn closed_loop_converges_at_first_order_in_dt() {
+        // The arc integration is exact for a held command (vehicle tests); what
+        // remains is the zero-order hold of the guidance, a first-order error.
+        // Measured: position at t = 10 s, NLGL capturing the line from 30 m in
+        // 0.3v wind, against a dt = 0.3125 ms reference.
+        let path = line();
+        let init = InitialState { position_m: Vec2::new(-20.0, 20.0), heading_rad: 0.3 };
+        let at_10s = |dt: f64| {
+            let cfg = SimConfig::new(dt, 10.0 + dt, 4.0).unwrap();
+            let mut rec = TimeSeries::new(1);
+            let mut wind = ConstantWind::towards(7.5, 2.0);
+            simulate(&cfg, VehicleParams::paper(), &path, &mut Nlgl::default(), &mut wind, init, &mut rec);
+            let k = (10.0 / dt).round() as usize;
+            assert!((rec.samples[k].time_s - 10.0).abs() < 1e-9);
+            rec.samples[k].position_m
+        };
+        let reference = at_10s(0.0003125);
+        let errors: Vec<f64> = [0.04, 0.02, 0.01, 0.005].iter().map(|&dt| (at_10s(dt) - reference).norm()).collect();
+        for pair in errors.windows(2) {
+            let ratio = pair[0] / pair[1];
+            assert!((1.8..2.3).contains(&ratio), "errors {errors:?}");
+        }
+        // At the default step the hold costs well under a centimetre.
+        assert!(errors[2] < 0.01, "errors {errors:?}");
+    }
+
+    #[test]
+    fn lanes_give_the_same_bits_as_single_trials() {
+        use crosswind_core::guidance::Aogl;
+        let path = line();
+        let cfg = SimConfig::new(0.01, 30.0, 4.0).unwrap().with_divergence_limit(60.0).unwrap();
+        // Four different trials, one of which diverges (flies away at 90°).
+        let inits = [
+            InitialState { position_m: Vec2::new(0.0, 2.0), heading_rad: 0.9 },
+            InitialState { position_m: Vec2::new(5.0, -1.0), heading_rad: 0.5 },
+            InitialState { position_m: Vec2::ZERO, heading_rad: FRAC_PI_4 },
+            InitialState { position_m: Vec2::new(-3.0, 0.0), heading_rad: FRAC_PI_4 + 1.2 },
+        ];
+        let winds = [
+            ConstantWind::towards(5.0, 1.0),
+            ConstantWind::towards(10.0, 3.0),
+            ConstantWind::calm(),
+            ConstantWind::towards(2.0, 0.0),
+        ];
+        let mut w = winds;
+        let mut laws = [Nlgl::default(); 4];
+        let lanes = simulate_lanes(&cfg, VehicleParams::paper(), &path, &mut laws, &mut w, &inits);
+        for i in 0..4 {
+            let mut wi = winds[i];
+            let single =
+                simulate(&cfg, VehicleParams::paper(), &path, &mut Nlgl::default(), &mut wi, inits[i], &mut NoRecord);
+            assert_eq!(lanes[i], single, "lane {i}");
+        }
+        // A law that never corrects: the fourth lane leaves the 60 m limit.
+        let mut w = winds;
+        let mut zero = [Constant(0.0), Constant(0.0), Constant(0.0), Constant(0.0)];
+        let m = simulate_lanes(&cfg, VehicleParams::paper(), &path, &mut zero, &mut w, &inits);
+        assert_eq!(m[3].status, TrialStatus::Diverged);
+        assert_eq!(m[2].status, TrialStatus::Ok);
+        let mut w = winds;
+        let mut a = [Aogl::default(); 4];
+        let m = simulate_lanes(&cfg, VehicleParams::paper(), &path, &mut a, &mut w, &inits);
+        let mut w1 = winds[1];
+        assert_eq!(
+            m[1],
+            simulate(&cfg, VehicleParams::paper(), &path, &mut Aogl::default(), &mut w1, inits[1], &mut NoRecord)
+        );
+    }
+}

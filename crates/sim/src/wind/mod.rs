@@ -1,0 +1,37 @@
+//! Wind models: where the air moves to, as a function of time and position.
+//!
+//! A model is evaluated once per step, at the start of the step, and the
+//! value is held over the step (exact for steady wind; for a gust the hold
+//! costs an O(dt) error, as the command's hold does). Models may keep
+//! state (turbulence filters), hence `&mut self`; each trial owns its own
+//! instance, built from the trial's random stream by the campaign crate, so
+//! every law of a trial sees the same wind history.
+
+mod composite;
+mod constant;
+mod gust;
+
+pub use composite::SteadyWithGusts;
+pub use constant::ConstantWind;
+pub use gust::{GustShape, OneMinusCosineGust};
+
+use crosswind_core::Vec2;
+
+/// A wind field seen by one trial.
+pub trait WindModel {
+    /// Wind velocity (direction the air moves to), m/s, at time `time_s` and
+    /// position `position_m`. Called with non-decreasing times, once per step.
+    fn wind_mps(&mut self, time_s: f64, position_m: Vec2) -> Vec2;
+
+    /// Returns the model to its state at t = 0 (to replay a trial for another law).
+    fn reset(&mut self) {}
+}
+
+impl<T: WindModel + ?Sized> WindModel for Box<T> {
+    fn wind_mps(&mut self, time_s: f64, position_m: Vec2) -> Vec2 {
+        (**self).wind_mps(time_s, position_m)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}

@@ -1,0 +1,230 @@
+//! End-to-end: the `crosswind` command line — bad input gets one clear
+//! message naming the file and key, exit status 2, and writes nothing.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+
+const GOOD: &str = r#"
+name = "t"
+seed = 1
+trials = 3
+duration_s = 2.0
+dt_s = 0.01
+band_m = 4.0
+
+[vehicle]
+airspeed_mps = 25.0
+min_turn_radius_m = 75.0
+
+[path]
+type = "line"
+angle_deg = 0.0
+
+[[law]]
+law = "aogl"
+
+[[law]]
+law = "nlgl"
+
+[sample]
+wind_speed_mps = { dist = "uniform", min = 0.0, max = 5.0 }
+offset_cross_m = { dist = "normal", mean = 0.0, std = 1.0 }
+"#;
+
+/// Writes `text` as a campaign, runs it, and expects exit 2 with a message
+/// containing every fragment of `expect`, and no result folder.
+fn expect_bad(tag: &str, text: &str, expect: &[&str]) {
+    let tmp = TempDir::new(tag);
+    let file = tmp.path().join("c.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = crosswind(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{tag}: expected exit 2, got {:?}\n{err}", o.status.code());
+    assert!(err.contains("c.toml"), "{tag}: message does not name the file:\n{err}");
+    for e in expect {
+        assert!(err.contains(e), "{tag}: message lacks {e:?}:\n{err}");
+    }
+    assert_eq!(err.trim().lines().count(), 1, "{tag}: one message expected:\n{err}");
+    assert!(!out.exists(), "{tag}: output was written");
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1, "{tag}: stray files");
+}
+
+fn with(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "fixture lacks {from:?}");
+    GOOD.replacen(from, to, 1)
+}
+
+#[test]
+fn the_good_fixture_runs() {
+    let tmp = TempDir::new("good");
+    let file = tmp.path().join("c.toml");
+    std::fs::write(&file, GOOD).unwrap();
+    run_ok(file.to_str().unwrap(), &tmp.path().join("out"), &[]);
+    assert!(tmp.path().join("out/trials.parquet").exists());
+}
+
+#[test]
+fn missing_file() {
+    let o = crosswind(&["run", "campaigns/does-not-exist.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("campaigns/does-not-exist.toml: cannot read"), "{}", stderr(&o));
+}
+
+#[test]
+fn toml_syntax_error() {
+    expect_bad("syntax", &with("seed = 1", "seed = = 1"), &["line 3"]);
+}
+
+#[test]
+fn unknown_keys() {
+    expect_bad("unknown-top", &with("seed = 1", "seed = 1\nsed = 2"), &["unknown field `sed`"]);
+    expect_bad(
+        "unknown-nested",
+        &with("min_turn_radius_m = 75.0", "min_turn_radius_m = 75.0\nmass_kg = 3"),
+        &["vehicle", "unknown field `mass_kg`"],
+    );
+    expect_bad(
+        "unknown-dist-key",
+        &with("std = 1.0", "std = 1.0, sdt = 2.0"),
+        &["sample.offset_cross_m", "unknown field `sdt`"],
+    );
+    expect_bad(
+        "unknown-law-param",
+        &with("law = \"nlgl\"", "law = \"nlgl\"\nl1 = 100.0"),
+        &["law[1]", "unknown field `l1`"],
+    );
+}
+
+#[test]
+fn unknown_law() {
+    expect_bad("law", &with("law = \"nlgl\"", "law = \"nlgll\""), &["law[1]", "unknown variant `nlgll`"]);
+}
+
+#[test]
+fn wrong_type() {
+    expect_bad("type", &with("trials = 3", "trials = \"three\""), &["trials", "invalid type"]);
+    expect_bad("type-dist", &with("max = 5.0 }", "max = \"5\" }"), &["sample.wind_speed_mps", "invalid type"]);
+}
+
+#[test]
+fn out_of_domain_values() {
+    expect_bad("trials0", &with("trials = 3", "trials = 0"), &["trials: must be at least 1"]);
+    expect_bad("dt0", &with("dt_s = 0.01", "dt_s = 0.0"), &["dt_s: must be a finite number > 0"]);
+    expect_bad("dtneg", &with("dt_s = 0.01", "dt_s = -0.01"), &["dt_s: must be a finite number > 0"]);
+    expect_bad("band", &with("band_m = 4.0", "band_m = 0.0"), &["band_m: must be a finite number > 0"]);
+    expect_bad("std", &with("std = 1.0", "std = -1.0"), &["sample.offset_cross_m.std: must be >= 0"]);
+    expect_bad(
+        "minmax",
+        &with("min = 0.0, max = 5.0", "min = 6.0, max = 5.0"),
+        &["sample.wind_speed_mps.max: must be >= min"],
+    );
+    expect_bad("airspeed", &with("airspeed_mps = 25.0", "airspeed_mps = -25.0"), &["vehicle.airspeed_mps"]);
+    expect_bad("l1", &with("law = \"nlgl\"", "law = \"nlgl\"\nl1_m = 0.0"), &["law[1].l1_m"]);
+    expect_bad("band-law", &with("law = \"aogl\"", "law = \"aogl\"\nband_m = -1.0"), &["law[0].band_m"]);
+    expect_bad("dup-label", &with("law = \"nlgl\"", "law = \"aogl\""), &["law[1].label", "used twice"]);
+    expect_bad(
+        "both-winds",
+        &with("[sample]", "[sample]\nwind_fraction = 0.1"),
+        &["wind_speed_mps` or `wind_fraction"],
+    );
+    expect_bad(
+        "radius",
+        &with("angle_deg = 0.0", "angle_deg = 0.0\nradius_m = 3.0"),
+        &["path", "unknown field `radius_m`"],
+    );
+    expect_bad(
+        "gust",
+        &with(
+            "[sample]",
+            "[gust]\namplitude_mps = 1.0\nonset_s = 1.0\nduration_s = 0.0\ndirection_deg = 0.0\n\n[sample]",
+        ),
+        &["gust.duration_s"],
+    );
+}
+
+#[test]
+fn wind_at_airspeed_is_allowed_with_a_warning() {
+    let tmp = TempDir::new("excess");
+    let file = tmp.path().join("c.toml");
+    std::fs::write(&file, with("max = 5.0 }", "max = 30.0 }")).unwrap();
+    let o = run_ok(file.to_str().unwrap(), &tmp.path().join("out"), &[]);
+    let err = stderr(&o);
+    assert!(err.contains("warning:") && err.contains("sample.wind_speed_mps") && err.contains("airspeed"), "{err}");
+}
+
+#[test]
+fn refuses_to_overwrite_without_force() {
+    let tmp = TempDir::new("force");
+    let file = tmp.path().join("c.toml");
+    std::fs::write(&file, GOOD).unwrap();
+    let out = tmp.path().join("out");
+    run_ok(file.to_str().unwrap(), &out, &[]);
+    let before = std::fs::read(out.join("trials.parquet")).unwrap();
+    let o = crosswind(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    // --force replaces it with a complete new result.
+    run_ok(file.to_str().unwrap(), &out, &["--force", "--trials", "2"]);
+    let after = std::fs::read(out.join("trials.parquet")).unwrap();
+    assert_ne!(before, after);
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 2, "stray folders left");
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    let o = crosswind(&["run", "campaigns/ci-smoke.toml", "--threads", "zero"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = crosswind(&["run", "campaigns/ci-smoke.toml", "--trials", "0", "--out", "/tmp/never-written-crosswind"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!Path::new("/tmp/never-written-crosswind").exists());
+    let o = crosswind(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn paper_command_prints_the_table_and_json() {
+    let tmp = TempDir::new("paper");
+    let json = tmp.path().join("paper.json");
+    let o = crosswind(&["paper", "--no-figures", "--json", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("figure") && text.contains("aogl") && text.contains("nlgl"), "{text}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(rows.len(), 16);
+    for r in &rows {
+        let keys: Vec<&str> = r.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        let mut keys = keys.clone();
+        keys.sort();
+        assert_eq!(keys, ["figure", "law", "max_error_m", "paper_max_error_m", "path", "wind_fraction"]);
+        assert!(["aogl", "nlgl"].contains(&r["law"].as_str().unwrap()));
+    }
+    let fig3_nlgl = rows.iter().find(|r| r["figure"] == "3" && r["law"] == "nlgl").unwrap();
+    let v = fig3_nlgl["max_error_m"].as_f64().unwrap();
+    assert!((v - 9.5).abs() < 0.05 * 9.5, "{v}");
+}
+
+#[test]
+fn paper_command_writes_figures() {
+    let tmp = TempDir::new("paperfig");
+    let o = crosswind(&["paper", "--out-dir", tmp.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "README.md",
+        "fig3_line_0.20v_trajectory.svg",
+        "fig3_line_0.20v_error.svg",
+        "fig3_line_0.20v_accel.svg",
+        "fig5_circle_0.30v_trajectory.svg",
+        "max_error_comparison.svg",
+    ] {
+        let p = tmp.path().join(f);
+        assert!(p.exists(), "{f} missing");
+        if f.ends_with(".svg") {
+            let svg = std::fs::read_to_string(&p).unwrap();
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{f} is not an SVG document");
+            assert!(svg.contains("AOGL") && svg.contains("NLGL"), "{f} lacks the legend");
+        }
+    }
+}
