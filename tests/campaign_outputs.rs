@@ -104,6 +104,25 @@ fn ci_smoke_writes_readable_tables_with_metadata() {
     let lo = s.column("violation_rate_lo95").unwrap().f64().unwrap().get(0).unwrap();
     let hi = s.column("violation_rate_hi95").unwrap().f64().unwrap().get(0).unwrap();
     assert!(lo <= rate && rate <= hi);
+    // Its percentiles equal polars' own linear quantiles of the trials table.
+    for (i, law) in ["aogl", "nlgl", "lqr"].iter().enumerate() {
+        let q = df
+            .clone()
+            .lazy()
+            .filter(col("law").eq(lit(*law)))
+            .select([
+                col("peak_abs_error_m").quantile(lit(0.5), QuantileMethod::Linear).alias("p50"),
+                col("peak_abs_error_m").quantile(lit(0.95), QuantileMethod::Linear).alias("p95"),
+                col("peak_abs_error_m").quantile(lit(0.99), QuantileMethod::Linear).alias("p99"),
+            ])
+            .collect()
+            .unwrap();
+        for (ours, theirs) in [("peak_median_m", "p50"), ("peak_p95_m", "p95"), ("peak_p99_m", "p99")] {
+            let a = s.column(ours).unwrap().f64().unwrap().get(i).unwrap();
+            let b = q.column(theirs).unwrap().f64().unwrap().get(0).unwrap();
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{law} {ours}: {a} vs polars {b}");
+        }
+    }
     // No partial folder is left behind.
     let leftovers: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(leftovers.len(), 1, "{leftovers:?}");

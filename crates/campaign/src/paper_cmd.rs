@@ -69,8 +69,8 @@ pub fn format_rows(rows: &[PaperRow]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<6} {:<6} {:>5} {:<5} {:>9} {:>12} {:>8}  {:<13} {}",
-        "figure", "path", "wind", "law", "paper m", "crosswind m", "diff", "accepted", "verdict"
+        "{:<6} {:<6} {:>5} {:<5} {:>9} {:>12} {:>8}  {:<13} verdict",
+        "figure", "path", "wind", "law", "paper m", "crosswind m", "diff", "accepted"
     );
     for r in rows {
         let verdict = match (r.within_tolerance, r.within_five_percent) {
@@ -134,7 +134,7 @@ fn law_color(law: PaperLaw) -> plotters::style::RGBColor {
 fn path_points(s: &PaperScenario) -> Vec<(f64, f64)> {
     let p = s.path_geometry();
     match s.path {
-        PaperPath::Line => (0..=2).map(|i| p.point_at(-20.0 + 240.0 * i as f64)).map(|v: Vec2| (v.x, v.y)).collect(),
+        PaperPath::Line => (0..=2).map(|i| p.point_at(-10.0 + 220.0 * i as f64)).map(|v: Vec2| (v.x, v.y)).collect(),
         PaperPath::Circle => {
             (0..=360).map(|i| p.point_at(250.0 * (i as f64).to_radians())).map(|v| (v.x, v.y)).collect()
         }
@@ -152,10 +152,12 @@ fn figure_set(dir: &Path, stem: &str, runs: &[&Run], title: &str) -> Result<Vec<
     let mut path_series = Series::new("path", path_points(&s), GREY);
     path_series.width = 1;
     traj.series.push(path_series);
+    // The paper's Fig. 3(a) shows the first 300 m of the line.
+    let keep = |x: &&Sample| s.path == PaperPath::Circle || x.position_m.x <= 300.0;
     for r in runs {
         traj.series.push(Series::new(
             r.law.as_str().to_uppercase(),
-            r.samples.iter().map(|x| (x.position_m.x, x.position_m.y)).collect(),
+            r.samples.iter().filter(keep).map(|x| (x.position_m.x, x.position_m.y)).collect(),
             law_color(r.law),
         ));
     }
@@ -223,6 +225,7 @@ fn comparison_figure(dir: &Path, rows: &[PaperRow]) -> Result<String> {
         "crosswind's maximum |d| [m]",
     );
     chart.size = (700, 620);
+    chart.legend_upper_left = true;
     let top = rows.iter().map(|r| r.paper_max_error_m.max(r.max_error_m)).fold(0.0, f64::max) * 1.05;
     for (label, k) in [("equal", 1.0), ("±5 %", 1.05), ("", 0.95)] {
         let mut line = Series::new(label, vec![(0.0, 0.0), (top, k * top)], GREY);

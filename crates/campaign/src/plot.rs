@@ -45,11 +45,21 @@ pub struct Chart<'a> {
     /// Equal scale on both axes (trajectories).
     pub equal_aspect: bool,
     pub size: (u32, u32),
+    /// Where the legend goes (upper right unless a series would hide under it).
+    pub legend_upper_left: bool,
 }
 
 impl<'a> Chart<'a> {
     pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str) -> Self {
-        Self { title, x_label, y_label, series: vec![], equal_aspect: false, size: (900, 520) }
+        Self {
+            title,
+            x_label,
+            y_label,
+            series: vec![],
+            equal_aspect: false,
+            size: (900, 520),
+            legend_upper_left: false,
+        }
     }
 }
 
@@ -125,7 +135,11 @@ pub fn draw(path: &Path, chart: &Chart<'_>) -> Result<()> {
     c.configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
+        .position(if chart.legend_upper_left {
+            SeriesLabelPosition::UpperLeft
+        } else {
+            SeriesLabelPosition::UpperRight
+        })
         .label_font(("sans-serif", 15))
         .draw()
         .map_err(|x| e(&x))?;

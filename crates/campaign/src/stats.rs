@@ -121,9 +121,33 @@ pub fn clopper_pearson(k: u64, n: u64, alpha: f64) -> (f64, f64) {
     (lo, hi)
 }
 
+/// The `q`-quantile of sorted data by linear interpolation between order
+/// statistics (h = (n − 1)·q; the "linear" method of numpy and polars).
+/// NaN for empty data.
+pub fn quantile_linear(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * q.clamp(0.0, 1.0);
+    let lo = h.floor() as usize;
+    let hi = h.ceil() as usize;
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn linear_quantiles_match_numpy() {
+        // numpy.quantile([1, 2, 3, 4, 10], [0, 0.5, 0.95, 1]) = [1, 3, 8.8, 10].
+        let v = [1.0, 2.0, 3.0, 4.0, 10.0];
+        assert_eq!(quantile_linear(&v, 0.0), 1.0);
+        assert_eq!(quantile_linear(&v, 0.5), 3.0);
+        assert!((quantile_linear(&v, 0.95) - 8.8).abs() < 1e-12);
+        assert_eq!(quantile_linear(&v, 1.0), 10.0);
+        assert!(quantile_linear(&[], 0.5).is_nan());
+    }
 
     #[test]
     fn ln_gamma_known_values() {

@@ -1,7 +1,7 @@
 //! `summary.parquet`: per-law statistics computed with polars (lazy) from
 //! `trials.parquet`, plus Clopper–Pearson intervals computed here.
 
-use crate::stats::clopper_pearson;
+use crate::stats::{clopper_pearson, quantile_linear};
 use anyhow::{Context, Result, anyhow};
 use polars::prelude::*;
 use std::fs::File;
@@ -26,29 +26,43 @@ pub struct LawSummary {
     pub diverged: u64,
 }
 
-/// Computes the per-law summary of a trials table, in `law_order`.
-pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawSummary>> {
-    let lf =
-        LazyFrame::scan_parquet(PlRefPath::new(trials_parquet.to_string_lossy().as_ref()), ScanArgsParquet::default())
-            .map_err(|e| anyhow!("reading {}: {e}", trials_parquet.display()))?;
-    let q = |p: f64| col("peak_abs_error_m").quantile(lit(p), QuantileMethod::Linear);
-    let df = lf
-        .group_by([col("law")])
-        .agg([
-            len().alias("trials"),
-            col("peak_abs_error_m").mean().alias("peak_mean_m"),
-            q(0.5).alias("peak_median_m"),
-            q(0.95).alias("peak_p95_m"),
-            q(0.99).alias("peak_p99_m"),
-            col("peak_abs_error_m").max().alias("peak_max_m"),
-            col("time_outside_band_s").gt(lit(0.0)).sum().alias("violations"),
-            col("effort_u2").mean().alias("effort_u2_mean"),
-            col("status").eq(lit("diverged")).sum().alias("diverged"),
-        ])
-        .collect()
-        .map_err(|e| anyhow!("summarising {}: {e}", trials_parquet.display()))?;
+fn scan(trials_parquet: &Path) -> Result<LazyFrame> {
+    LazyFrame::scan_parquet(PlRefPath::new(trials_parquet.to_string_lossy().as_ref()), ScanArgsParquet::default())
+        .map_err(|e| anyhow!("reading {}: {e}", trials_parquet.display()))
+}
 
-    let laws = df.column("law")?.str()?.clone();
+/// Runs a query on polars' streaming engine, which reads the file in morsels.
+fn collect_streaming(lf: LazyFrame, what: &Path) -> Result<DataFrame> {
+    Ok(lf
+        .collect_with_engine(Engine::Streaming)
+        .map_err(|e| anyhow!("summarising {}: {e}", what.display()))?
+        // A query without sinks has exactly one result.
+        .unwrap_single())
+}
+
+/// Computes the per-law summary of a trials table, in `law_order`.
+///
+/// Counts, means and maxima come from one streaming group-by. Percentiles
+/// are computed law by law from that law's sorted peak errors (8 bytes per
+/// trial), because polars' grouped quantile gathers every group's values at
+/// once (≈ 180 MB for a million trials of two laws, measured).
+pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawSummary>> {
+    let df = collect_streaming(
+        scan(trials_parquet)?
+            .select([col("law"), col("peak_abs_error_m"), col("time_outside_band_s"), col("effort_u2"), col("status")])
+            .group_by([col("law")])
+            .agg([
+                len().alias("trials"),
+                col("peak_abs_error_m").mean().alias("peak_mean_m"),
+                col("peak_abs_error_m").max().alias("peak_max_m"),
+                col("time_outside_band_s").gt(lit(0.0)).sum().alias("violations"),
+                col("effort_u2").mean().alias("effort_u2_mean"),
+                col("status").eq(lit("diverged")).sum().alias("diverged"),
+            ]),
+        trials_parquet,
+    )?;
+
+    let laws: Vec<String> = df.column("law")?.str()?.iter().map(|l| l.unwrap_or_default().to_string()).collect();
     let get_f = |name: &str| -> Result<Vec<f64>> {
         let c = df.column(name)?.cast(&DataType::Float64)?;
         Ok(c.f64()?.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
@@ -58,36 +72,32 @@ pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawS
         Ok(c.u64()?.iter().map(|v| v.unwrap_or(0)).collect())
     };
     let (trials, violations, diverged) = (get_u("trials")?, get_u("violations")?, get_u("diverged")?);
-    let (mean, median, p95, p99, max, effort) = (
-        get_f("peak_mean_m")?,
-        get_f("peak_median_m")?,
-        get_f("peak_p95_m")?,
-        get_f("peak_p99_m")?,
-        get_f("peak_max_m")?,
-        get_f("effort_u2_mean")?,
-    );
-    let mut rows: Vec<LawSummary> = laws
-        .iter()
-        .enumerate()
-        .map(|(i, law)| {
-            let (lo, hi) = clopper_pearson(violations[i], trials[i], 0.05);
-            LawSummary {
-                law: law.unwrap_or_default().to_string(),
-                trials: trials[i],
-                peak_mean_m: mean[i],
-                peak_median_m: median[i],
-                peak_p95_m: p95[i],
-                peak_p99_m: p99[i],
-                peak_max_m: max[i],
-                violations: violations[i],
-                violation_rate: violations[i] as f64 / trials[i].max(1) as f64,
-                violation_rate_lo95: lo,
-                violation_rate_hi95: hi,
-                effort_u2_mean: effort[i],
-                diverged: diverged[i],
-            }
-        })
-        .collect();
+    let (mean, max, effort) = (get_f("peak_mean_m")?, get_f("peak_max_m")?, get_f("effort_u2_mean")?);
+    let mut rows = Vec::with_capacity(laws.len());
+    for (i, law) in laws.into_iter().enumerate() {
+        let peaks = collect_streaming(
+            scan(trials_parquet)?.filter(col("law").eq(lit(law.as_str()))).select([col("peak_abs_error_m")]),
+            trials_parquet,
+        )?;
+        let mut v: Vec<f64> = peaks.column("peak_abs_error_m")?.f64()?.iter().map(|x| x.unwrap_or(f64::NAN)).collect();
+        v.sort_by(f64::total_cmp);
+        let (lo, hi) = clopper_pearson(violations[i], trials[i], 0.05);
+        rows.push(LawSummary {
+            law,
+            trials: trials[i],
+            peak_mean_m: mean[i],
+            peak_median_m: quantile_linear(&v, 0.5),
+            peak_p95_m: quantile_linear(&v, 0.95),
+            peak_p99_m: quantile_linear(&v, 0.99),
+            peak_max_m: max[i],
+            violations: violations[i],
+            violation_rate: violations[i] as f64 / trials[i].max(1) as f64,
+            violation_rate_lo95: lo,
+            violation_rate_hi95: hi,
+            effort_u2_mean: effort[i],
+            diverged: diverged[i],
+        });
+    }
     rows.sort_by_key(|r| law_order.iter().position(|l| *l == r.law).unwrap_or(usize::MAX));
     Ok(rows)
 }

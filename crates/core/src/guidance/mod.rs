@@ -109,6 +109,7 @@ impl<T: GuidanceLaw + ?Sized> GuidanceLaw for Box<T> {
 /// Makes a command finite: NaN becomes 0 (no information, fly straight) and
 /// magnitudes are bounded by [`COMMAND_ABS_MAX_MPS2`].
 #[inline]
+#[allow(clippy::manual_clamp)] // clamp asserts its bounds on every call; this is the step loop
 pub fn finite_command(u_mps2: f64) -> f64 {
     // max/min rather than clamp: no bounds assertion in the step loop.
     if u_mps2.is_nan() { 0.0 } else { u_mps2.max(-COMMAND_ABS_MAX_MPS2).min(COMMAND_ABS_MAX_MPS2) }

@@ -84,8 +84,8 @@ impl PathGeometry for Line {
     fn forward_intersection_from(&self, frame: &PathFrame, _position_m: Vec2, radius_m: f64) -> Option<Vec2> {
         let d = frame.cross_track_m;
         let gap = radius_m * radius_m - d * d;
-        // `gap >= 0` is false for NaN too.
-        if gap >= 0.0 && gap < f64::INFINITY { Some(frame.closest_m + self.tangent * gap.sqrt()) } else { None }
+        // `contains` is false for NaN too.
+        if (0.0..f64::INFINITY).contains(&gap) { Some(frame.closest_m + self.tangent * gap.sqrt()) } else { None }
     }
 
     #[inline]
