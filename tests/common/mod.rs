@@ -62,3 +62,40 @@ pub fn run_ok(campaign: &str, out: &Path, extra: &[&str]) -> Output {
     assert!(o.status.success(), "crosswind {args:?} failed:\n{}", stderr(&o));
     o
 }
+
+/// A minimal XML well-formedness check (tags balanced and properly nested,
+/// one root element, attributes quoted): enough to catch a truncated or
+/// garbled SVG without an XML crate.
+pub fn assert_well_formed_xml(text: &str, what: &str) {
+    let mut stack: Vec<String> = Vec::new();
+    let mut roots = 0;
+    let mut rest = text;
+    while let Some(start) = rest.find('<') {
+        let after = &rest[start..];
+        if after.starts_with("<?") || after.starts_with("<!--") {
+            let end = if after.starts_with("<?") { "?>" } else { "-->" };
+            let close = after.find(end).unwrap_or_else(|| panic!("{what}: unterminated {end}"));
+            rest = &after[close + end.len()..];
+            continue;
+        }
+        let close = after.find('>').unwrap_or_else(|| panic!("{what}: unterminated tag"));
+        let tag = &after[1..close];
+        assert_eq!(tag.matches('"').count() % 2, 0, "{what}: unbalanced quotes in <{tag}>");
+        if let Some(name) = tag.strip_prefix('/') {
+            let open = stack.pop().unwrap_or_else(|| panic!("{what}: </{name}> without an opening tag"));
+            assert_eq!(open, name.trim(), "{what}: <{open}> closed by </{name}>");
+        } else {
+            let name = tag.split_whitespace().next().unwrap_or("").trim_end_matches('/').to_string();
+            assert!(!name.is_empty(), "{what}: empty tag");
+            if stack.is_empty() {
+                roots += 1;
+            }
+            if !tag.ends_with('/') {
+                stack.push(name);
+            }
+        }
+        rest = &after[close + 1..];
+    }
+    assert!(stack.is_empty(), "{what}: unclosed elements {stack:?}");
+    assert_eq!(roots, 1, "{what}: expected one root element");
+}

@@ -1,6 +1,7 @@
 //! The `crosswind` command line: flags parsed by clap, then handed to the
 //! library functions; errors come back typed and `main` formats them.
 
+use crate::analysis::summarize::{self, BinSpec};
 use crate::error::{CliError, InputError};
 use crate::output::summary::format_table;
 use crate::runner::{self, RunOptions};
@@ -40,6 +41,11 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Join the shards of a sharded result (DIR/shard=K/) into DIR/trials.parquet and summary.parquet.
+    Merge {
+        /// The sharded result directory.
+        dir: PathBuf,
+    },
     /// Run a Monte Carlo campaign file and write Parquet tables.
     Run {
         /// Campaign file (TOML).
@@ -56,9 +62,57 @@ pub enum Command {
         /// Replace an existing result directory.
         #[arg(long)]
         force: bool,
+        /// Continue an interrupted run: keep the finished waves (or shards) and run the rest.
+        #[arg(long)]
+        resume: bool,
+        /// Run only shard K of N (0-based; contiguous blocks of trials) into DIR/shard=K/.
+        /// Without it, SLURM_ARRAY_TASK_ID (or JOB_COMPLETION_INDEX with --shards) selects the shard.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Number of shards, with JOB_COMPLETION_INDEX or SLURM_ARRAY_TASK_ID.
+        #[arg(long, value_name = "N")]
+        shards: Option<u64>,
         /// Never draw the progress bar.
         #[arg(long)]
         no_progress: bool,
+    },
+    /// Summarise a result: per-law statistics with confidence intervals and paired comparisons.
+    Summarize {
+        /// Result directory written by `crosswind run`.
+        dir: PathBuf,
+        /// Also per bin of an input column: COLUMN:EDGE,EDGE,... (repeatable), e.g. wind_speed_mps:0,5,10,15.
+        #[arg(long, value_name = "COLUMN:EDGES")]
+        by: Vec<String>,
+        /// Also write the summary as JSON to FILE.
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+    },
+    /// Re-fly one trial of a result; writes DIR/replay/trial-N.parquet and SVG figures.
+    Replay {
+        /// Result directory written by `crosswind run`.
+        dir: PathBuf,
+        /// Trial index (0-based, the `trial` column).
+        #[arg(long, value_name = "N")]
+        trial: u64,
+        /// Only this law (default: every law).
+        #[arg(long, value_name = "LABEL")]
+        law: Option<String>,
+    },
+    /// Check a result against gates in a thresholds file; exit 1 if any fails.
+    Check {
+        /// Result directory written by `crosswind run`.
+        dir: PathBuf,
+        /// Thresholds file (TOML, [[gate]] tables).
+        #[arg(long, value_name = "FILE")]
+        thresholds: PathBuf,
+    },
+    /// Write a Markdown report with SVG figures for a result.
+    Report {
+        /// Result directory written by `crosswind run`.
+        dir: PathBuf,
+        /// Output folder (default: reports/<result folder name>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
 }
 
@@ -93,7 +147,22 @@ pub fn main() -> Result<(), CliError> {
             }
             Ok(())
         }
-        Command::Run { file, out, threads, trials, force, no_progress } => {
+        Command::Merge { dir } => {
+            let report = runner::merge(&dir)?;
+            print!("{}", format_table(&report.summary));
+            eprintln!(
+                "crosswind: merged {} shards, {} rows → {}",
+                report.shards,
+                report.rows,
+                dir.join(runner::TRIALS_FILE).display()
+            );
+            Ok(())
+        }
+        Command::Run { file, out, threads, trials, force, resume, shard, shards, no_progress } => {
+            let shard = match shard {
+                Some(s) => Some(crate::shard::ShardSpec::parse(&s)?),
+                None => crate::shard::ShardSpec::from_env(shards, |k| std::env::var(k).ok())?,
+            };
             let mut campaign = Campaign::load(&file)?;
             if let Some(n) = trials {
                 if n == 0 {
@@ -104,8 +173,28 @@ pub fn main() -> Result<(), CliError> {
             for w in &campaign.warnings {
                 eprintln!("warning: {w}");
             }
-            let opts = RunOptions { out, threads, force, progress: !no_progress && std::io::stderr().is_terminal() };
+            let opts = RunOptions {
+                out,
+                threads,
+                force,
+                resume,
+                shard,
+                progress: !no_progress && std::io::stderr().is_terminal(),
+            };
             let report = runner::run(&campaign, &opts)?;
+            if report.resumed_trials > 0 {
+                eprintln!("crosswind: resumed: {} trials were already done and verified", report.resumed_trials);
+            }
+            if let Some(s) = opts.shard {
+                eprintln!(
+                    "crosswind: shard {s}: {} trials × {} laws in {:.2} s → {} (join the shards with `crosswind merge`)",
+                    report.trials,
+                    report.laws,
+                    report.wall_s,
+                    report.out_dir.display()
+                );
+                return Ok(());
+            }
             print!("{}", format_table(&report.summary));
             eprintln!(
                 "crosswind: {} trials × {} laws in {:.2} s ({:.0} trials/s, {} threads) → {}",
@@ -116,6 +205,57 @@ pub fn main() -> Result<(), CliError> {
                 report.threads,
                 report.out_dir.display()
             );
+            Ok(())
+        }
+        Command::Summarize { dir, by, json } => {
+            let by = by.iter().map(|b| BinSpec::parse(b)).collect::<Result<Vec<_>, _>>()?;
+            let s = summarize::run(&dir, &by, json.as_deref())?;
+            print!("{}", summarize::format_tables(&s));
+            Ok(())
+        }
+        Command::Replay { dir, trial, law } => {
+            let (replays, files) = crate::analysis::replay::run(&dir, trial, law.as_deref())?;
+            let mut differ = Vec::new();
+            for r in &replays {
+                let same = r.identical();
+                println!(
+                    "{:<16} peak |d| {:.6} m  effort {:.3}  status {}  {}",
+                    r.law,
+                    r.metrics.peak_abs_error_m,
+                    r.metrics.effort_u2,
+                    r.metrics.status.as_str(),
+                    if same { "identical to the table row" } else { "DIFFERS from the table row" }
+                );
+                if !same {
+                    differ.push(r.law.clone());
+                }
+            }
+            for f in &files {
+                println!("wrote {}", f.display());
+            }
+            if !differ.is_empty() {
+                return Err(CliError::Failed(format!(
+                    "replay of trial {trial} differs from trials.parquet for {}",
+                    differ.join(", ")
+                )));
+            }
+            Ok(())
+        }
+        Command::Report { dir, out } => {
+            let files = crate::analysis::report::run(&dir, out.as_deref())?;
+            println!("report: {} ({} figures)", files.markdown.display(), files.figures.len());
+            Ok(())
+        }
+        Command::Check { dir, thresholds } => {
+            let results = crate::analysis::check::run(&dir, &thresholds)?;
+            for r in &results {
+                println!("{}", r.line());
+            }
+            let failed = results.iter().filter(|r| !r.pass).count();
+            println!("{} of {} gates passed", results.len() - failed, results.len());
+            if failed > 0 {
+                return Err(CliError::Failed(format!("{failed} of {} gates failed", results.len())));
+            }
             Ok(())
         }
     }

@@ -76,6 +76,9 @@ pub enum CliError {
     /// Exit status 1 with a message already printed (e.g. a failed gate).
     #[error("{0}")]
     Failed(String),
+    /// Stopped by Ctrl-C or SIGTERM; exit status 130. Says how to resume.
+    #[error("{0}")]
+    Interrupted(String),
 }
 
 impl CliError {
@@ -83,6 +86,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Runtime(_) | CliError::Failed(_) => 1,
+            CliError::Interrupted(_) => 130,
         }
     }
 }

@@ -4,15 +4,18 @@
 //! Only this crate knows about files, Parquet, rayon and randomness; the
 //! maths (`crosswind-core`) and the simulation (`crosswind-sim`) stay pure.
 
+pub mod analysis;
 pub mod cli;
 pub mod error;
 pub mod law_catalog;
 pub mod laws;
 pub mod output;
 pub mod paper_cmd;
+pub mod parts;
 pub mod plot;
 pub mod runner;
 pub mod sampling;
+pub mod shard;
 pub mod spec;
 pub mod stats;
 pub mod trial;

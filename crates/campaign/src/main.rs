@@ -2,6 +2,7 @@
 //! picks the exit status (2 = bad input, 1 = failure while running).
 
 fn main() {
+    crosswind_campaign::runner::install_interrupt_handler();
     let code = match crosswind_campaign::cli::main() {
         Ok(()) => 0,
         Err(e) => {

@@ -74,6 +74,7 @@ pub fn format_rows(rows: &[PaperRow]) -> String {
     );
     for r in rows {
         let verdict = match (r.within_tolerance, r.within_five_percent) {
+            _ if r.figure == "5" && r.law == "aogl" && r.within_tolerance => "ok (text 4.2, plot 4.8)",
             (true, true) => "ok",
             (true, false) => "ok (printed precision)",
             _ => "OUT OF TOLERANCE",
@@ -102,6 +103,7 @@ fn markdown_table(rows: &[PaperRow]) -> String {
     );
     for r in rows {
         let verdict = match (r.within_tolerance, r.within_five_percent) {
+            _ if r.figure == "5" && r.law == "aogl" && r.within_tolerance => "within 4.2–4.9 m (text vs. plot)",
             (true, true) => "within ±5 %",
             (true, false) => "within printed precision only",
             _ => "**out of tolerance**",

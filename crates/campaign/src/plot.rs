@@ -27,11 +27,15 @@ pub struct Series {
     pub width: u32,
     /// Draw as points instead of a line.
     pub scatter: bool,
+    /// Vertical interval bars (x, y_low, y_high), drawn in the series colour.
+    pub error_bars: Vec<(f64, f64, f64)>,
+    /// Radius of scatter points, pixels.
+    pub point_size: u32,
 }
 
 impl Series {
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Self { label: label.into(), points, color, width: 2, scatter: false }
+        Self { label: label.into(), points, color, width: 2, scatter: false, error_bars: vec![], point_size: 4 }
     }
 }
 
@@ -66,7 +70,8 @@ impl<'a> Chart<'a> {
 fn bounds(series: &[Series]) -> (f64, f64, f64, f64) {
     let mut b = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for s in series {
-        for &(x, y) in &s.points {
+        let bars = s.error_bars.iter().flat_map(|&(x, lo, hi)| [(x, lo), (x, hi)]);
+        for (x, y) in s.points.iter().copied().chain(bars) {
             if x.is_finite() && y.is_finite() {
                 b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
             }
@@ -122,8 +127,15 @@ pub fn draw(path: &Path, chart: &Chart<'_>) -> Result<()> {
     for s in &chart.series {
         let color = s.color;
         let style = color.stroke_width(s.width);
+        if !s.error_bars.is_empty() {
+            c.draw_series(
+                s.error_bars.iter().map(|&(x, lo, hi)| ErrorBar::new_vertical(x, lo, 0.5 * (lo + hi), hi, style, 8)),
+            )
+            .map_err(|x| e(&x))?;
+        }
         let anno = if s.scatter {
-            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(|x| e(&x))?
+            let r = s.point_size;
+            c.draw_series(s.points.iter().map(|&p| Circle::new(p, r, color.filled()))).map_err(|x| e(&x))?
         } else {
             c.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(|x| e(&x))?
         };

@@ -9,11 +9,56 @@
 //! run. Each sampled input has its own purpose, so adding an input or
 //! changing one distribution leaves the others' draws unchanged.
 
-use crate::spec::{Campaign, DirectionReference, InputModel};
+use crate::spec::{Campaign, DirectionReference, InputModel, TurbulenceIntensity, WindScheduleModel};
 use crosswind_core::{PathGeometry, Vec2};
-use crosswind_sim::{InitialState, OneMinusCosineGust, SteadyWithGusts};
+use crosswind_sim::{
+    DrydenParams, DrydenTurbulence, GaussianSource, InitialState, MeanWind, OneMinusCosineGust, Severity, TrialWind,
+    WindEstimateError,
+};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Purposes of the turbulence noise streams (one per component).
+pub const TURB_U: &str = "turb_u";
+pub const TURB_V: &str = "turb_v";
+
+/// A trial's ChaCha stream as the white noise of a sim model.
+///
+/// `ChaCha8Rng` is not `Clone` in rand 0.10, so a clone rebuilds the same
+/// (key, stream) generator and moves it to the same word position.
+#[derive(Debug)]
+pub struct ChaChaGaussian {
+    rng: ChaCha8Rng,
+    key: u64,
+    trial: u64,
+}
+
+impl ChaChaGaussian {
+    pub fn new(seed: u64, trial: u64, purpose: &str) -> Self {
+        let key = splitmix64(seed ^ fnv1a(purpose));
+        Self { rng: stream(seed, trial, purpose), key, trial }
+    }
+}
+
+impl Clone for ChaChaGaussian {
+    fn clone(&self) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.key);
+        rng.set_stream(self.trial);
+        rng.set_word_pos(self.rng.get_word_pos());
+        Self { rng, key: self.key, trial: self.trial }
+    }
+}
+
+impl GaussianSource for ChaChaGaussian {
+    #[inline]
+    fn next_standard_normal(&mut self) -> f64 {
+        StandardNormal.sample(&mut self.rng)
+    }
+}
+
+/// The trial's wind field type.
+pub type CampaignWind = TrialWind<ChaChaGaussian>;
 
 /// SplitMix64 finaliser (Steele, Lea & Flood 2014): a fixed, portable mixer.
 pub fn splitmix64(mut z: u64) -> u64 {
@@ -53,6 +98,33 @@ pub struct GustDraw {
     pub direction_deg: f64,
 }
 
+/// The sampled turbulence of one trial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurbulenceDraw {
+    /// When the intensity was given by severity.
+    pub severity: Option<Severity>,
+    /// When the intensity was given by severity or W20, m/s.
+    pub w20_mps: Option<f64>,
+    pub altitude_m: f64,
+    pub params: DrydenParams,
+}
+
+/// A linear ramp of the mean wind speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampDraw {
+    pub to_speed_mps: f64,
+    pub start_s: f64,
+    pub duration_s: f64,
+}
+
+/// The sampled wind-estimate error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimateDraw {
+    pub scale: f64,
+    pub direction_bias_deg: f64,
+    pub lag_s: f64,
+}
+
 /// Everything random about one trial, in the units of `trials.parquet`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialInputs {
@@ -66,6 +138,12 @@ pub struct TrialInputs {
     pub offset_cross_m: f64,
     pub offset_heading_deg: f64,
     pub offset_along_m: f64,
+    /// Re-drawn mean wind (speed m/s, direction deg) of segments 1, 2, …
+    /// (segment 0 is `wind_speed_mps`/`wind_dir_deg`; segment k starts at k·T).
+    pub wind_segments: Vec<(f64, f64)>,
+    pub wind_ramp: Option<RampDraw>,
+    pub turbulence: Option<TurbulenceDraw>,
+    pub wind_estimate: Option<EstimateDraw>,
 }
 
 impl TrialInputs {
@@ -94,8 +172,58 @@ impl TrialInputs {
                 });
             }
         }
+        let mut wind_segments = Vec::new();
+        let mut wind_ramp = None;
+        match &m.wind_schedule {
+            None => {}
+            Some(WindScheduleModel::Redraw { segments, .. }) => {
+                for k in 1..*segments {
+                    let speed = draw(&format!("wind_speed_seg{k}"), &m.wind_speed) * m.wind_speed_scale;
+                    let raw = draw(&format!("wind_direction_seg{k}"), &m.wind_direction_deg);
+                    let (dir, _) = absolute_and_relative(raw, m.wind_direction_reference, tangent_deg);
+                    wind_segments.push((speed, dir));
+                }
+            }
+            Some(WindScheduleModel::Ramp { to_speed_mps, start_s, duration_s }) => {
+                wind_ramp = Some(RampDraw {
+                    to_speed_mps: draw("wind_ramp_to_speed", to_speed_mps),
+                    start_s: draw("wind_ramp_start", start_s),
+                    duration_s: draw("wind_ramp_duration", duration_s),
+                });
+            }
+        }
+        let airspeed = campaign.vehicle.airspeed_mps();
+        let turbulence = m.turbulence.as_ref().map(|t| {
+            let (severity, w20, mut params) = match &t.intensity {
+                TurbulenceIntensity::Severity(list) => {
+                    let s = list[(trial % list.len() as u64) as usize];
+                    (Some(s), Some(s.w20_mps()), DrydenParams::low_altitude(t.altitude_m, s.w20_mps(), airspeed))
+                }
+                TurbulenceIntensity::W20(d) => {
+                    let w20 = draw("turb_w20", d);
+                    (None, Some(w20), DrydenParams::low_altitude(t.altitude_m, w20, airspeed))
+                }
+                TurbulenceIntensity::Sigma(d) => {
+                    (None, None, DrydenParams::with_sigma(t.altitude_m, draw("turb_sigma", d), airspeed))
+                }
+            };
+            if let Some(l) = t.length_m {
+                params.length_u_m = l;
+                params.length_v_m = l;
+            }
+            TurbulenceDraw { severity, w20_mps: w20, altitude_m: t.altitude_m, params }
+        });
+        let wind_estimate = m.wind_estimate.as_ref().map(|e| EstimateDraw {
+            scale: draw("wind_est_scale", &e.scale),
+            direction_bias_deg: draw("wind_est_dir_bias", &e.direction_bias_deg),
+            lag_s: draw("wind_est_lag", &e.lag_s),
+        });
         TrialInputs {
             trial,
+            wind_segments,
+            wind_ramp,
+            turbulence,
+            wind_estimate,
             wind_speed_mps,
             wind_dir_deg,
             wind_dir_rel_path_deg,
@@ -106,22 +234,53 @@ impl TrialInputs {
         }
     }
 
-    /// The trial's wind field (the same instance is reset for every law).
-    pub fn wind_model(&self) -> SteadyWithGusts {
-        SteadyWithGusts {
-            mean_mps: Vec2::from_polar(self.wind_speed_mps, self.wind_dir_deg.to_radians()),
-            gusts: self
-                .gusts
-                .iter()
-                .map(|g| OneMinusCosineGust {
-                    onset_s: g.onset_s,
-                    duration_s: g.duration_s,
-                    amplitude_mps: g.amplitude_mps,
-                    direction: Vec2::from_angle(g.direction_deg.to_radians()),
-                    shape: Default::default(),
-                })
-                .collect(),
-        }
+    /// The trial's wind field (the same instance is reset for every law, so
+    /// every law sees the same wind history, turbulence included: its noise
+    /// comes from the trial's `turb_u` and `turb_v` streams).
+    pub fn wind_model(&self, campaign: &Campaign) -> CampaignWind {
+        let dir = self.wind_dir_deg.to_radians();
+        let first = Vec2::from_polar(self.wind_speed_mps, dir);
+        let mean = match (&campaign.inputs.wind_schedule, self.wind_ramp) {
+            (Some(WindScheduleModel::Redraw { period_s, .. }), _) => {
+                let mut segments = vec![first];
+                segments.extend(self.wind_segments.iter().map(|&(s, d)| Vec2::from_polar(s, d.to_radians())));
+                MeanWind::Redraw { period_s: *period_s, segments }
+            }
+            (_, Some(r)) => MeanWind::Ramp {
+                direction: Vec2::from_angle(dir),
+                from_mps: self.wind_speed_mps,
+                to_mps: r.to_speed_mps,
+                start_s: r.start_s,
+                duration_s: r.duration_s,
+            },
+            _ => MeanWind::Steady(first),
+        };
+        let shape = campaign.inputs.gust.as_ref().map(|g| g.shape).unwrap_or_default();
+        let gusts = self
+            .gusts
+            .iter()
+            .map(|g| OneMinusCosineGust {
+                onset_s: g.onset_s,
+                duration_s: g.duration_s,
+                amplitude_mps: g.amplitude_mps,
+                direction: Vec2::from_angle(g.direction_deg.to_radians()),
+                shape,
+            })
+            .collect();
+        let dt = campaign.sim.dt_s();
+        let turbulence = self.turbulence.map(|t| {
+            DrydenTurbulence::new(
+                t.params,
+                dt,
+                dir,
+                ChaChaGaussian::new(campaign.seed, self.trial, TURB_U),
+                ChaChaGaussian::new(campaign.seed, self.trial, TURB_V),
+            )
+            .expect("validated turbulence parameters")
+        });
+        let estimate =
+            self.wind_estimate.map(|e| WindEstimateError::new(e.scale, e.direction_bias_deg.to_radians(), e.lag_s, dt));
+        TrialWind::new(mean, gusts, turbulence, estimate)
     }
 
     /// Start state: the path point at along-track `offset_along_m`, moved

@@ -1,9 +1,9 @@
 //! One trial: draw its inputs once, fly every law through the same conditions.
 
-use crate::sampling::TrialInputs;
+use crate::sampling::{CampaignWind, TrialInputs};
 use crate::spec::Campaign;
 use crosswind_core::GuidanceLaw;
-use crosswind_sim::{NoRecord, Observer, SteadyWithGusts, TrialMetrics, simulate, simulate_lanes};
+use crosswind_sim::{NoRecord, Observer, TrialMetrics, simulate, simulate_lanes};
 
 /// The inputs of a trial and each law's metrics, in the campaign's law order.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,7 +15,7 @@ pub struct TrialResult {
 /// Runs trial `trial` of `campaign` for every law.
 pub fn run_trial(campaign: &Campaign, trial: u64) -> TrialResult {
     let inputs = TrialInputs::draw(campaign, trial);
-    let mut wind = inputs.wind_model();
+    let mut wind = inputs.wind_model(campaign);
     let initial = inputs.initial_state(campaign);
     let metrics = campaign
         .laws
@@ -40,7 +40,7 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Vec<Trial
     }
     let inputs: [TrialInputs; LANES] = std::array::from_fn(|i| TrialInputs::draw(campaign, first + i as u64));
     let initial = std::array::from_fn(|i| inputs[i].initial_state(campaign));
-    let mut winds: [SteadyWithGusts; LANES] = std::array::from_fn(|i| inputs[i].wind_model());
+    let mut winds: [CampaignWind; LANES] = std::array::from_fn(|i| inputs[i].wind_model(campaign));
     let mut per_law = Vec::with_capacity(campaign.laws.len());
     for entry in &campaign.laws {
         let mut laws = std::array::from_fn(|_| entry.prototype.clone());
@@ -56,7 +56,7 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Vec<Trial
 /// Re-runs one law of one trial with an observer (for replays and plots).
 pub fn replay_law<O: Observer>(campaign: &Campaign, trial: u64, law_index: usize, observer: &mut O) -> TrialMetrics {
     let inputs = TrialInputs::draw(campaign, trial);
-    let mut wind = inputs.wind_model();
+    let mut wind = inputs.wind_model(campaign);
     let mut law = campaign.laws[law_index].prototype.clone();
     law.reset();
     simulate(
@@ -85,5 +85,118 @@ mod tests {
         // And replaying one law of one trial gives the same metrics.
         let m = replay_law(&campaign, 10, 1, &mut NoRecord);
         assert_eq!(m, group[2].metrics[1]);
+    }
+
+    fn load(name: &str) -> Campaign {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns").join(name);
+        Campaign::load(&path).unwrap()
+    }
+
+    #[test]
+    fn turbulent_trials_replay_for_every_law_and_in_lock_step() {
+        use crosswind_sim::WindModel;
+        let campaign = load("turbulence-line.toml");
+        // Lanes and single trials agree with turbulence, gusts and roll lag on.
+        let group = run_trial_group(&campaign, 4, LANES as u64);
+        for (i, r) in group.iter().enumerate() {
+            assert_eq!(*r, run_trial(&campaign, 4 + i as u64), "trial {}", 4 + i);
+        }
+        // Common random numbers: the wind history after a reset (what the
+        // next law sees) is the same, and it is turbulent.
+        let inputs = TrialInputs::draw(&campaign, 5);
+        let mut w = inputs.wind_model(&campaign);
+        let dt = campaign.sim.dt_s();
+        let first: Vec<_> = (0..3000).map(|k| w.wind_mps(k as f64 * dt, crosswind_core::Vec2::ZERO)).collect();
+        w.reset();
+        let again: Vec<_> = (0..3000).map(|k| w.wind_mps(k as f64 * dt, crosswind_core::Vec2::ZERO)).collect();
+        assert_eq!(first, again);
+        let mean = crosswind_core::Vec2::from_polar(inputs.wind_speed_mps, inputs.wind_dir_deg.to_radians());
+        assert!(first.iter().any(|v| (*v - mean).norm() > 0.5));
+        // Severity alternates with the trial index; σ at 100 m from wind.md §2.4.
+        let t4 = TrialInputs::draw(&campaign, 4).turbulence.unwrap();
+        let t5 = inputs.turbulence.unwrap();
+        assert_eq!(t4.severity, Some(crosswind_sim::Severity::Moderate));
+        assert_eq!(t5.severity, Some(crosswind_sim::Severity::Severe));
+        assert!((t4.params.sigma_u_mps - 2.130).abs() < 1e-3 && (t5.params.sigma_u_mps - 3.195).abs() < 1e-3);
+        // Another trial has another realisation.
+        let mut other = TrialInputs::draw(&campaign, 7).wind_model(&campaign);
+        let o: Vec<_> = (0..3000).map(|k| other.wind_mps(k as f64 * dt, crosswind_core::Vec2::ZERO)).collect();
+        assert_ne!(first, o);
+    }
+
+    #[test]
+    fn wind_estimate_campaign_draws_its_errors_and_runs() {
+        let campaign = load("wind-estimate-error.toml");
+        let r = run_trial(&campaign, 3);
+        let e = r.inputs.wind_estimate.unwrap();
+        assert!((0.7..=1.3).contains(&e.scale) && (-30.0..=30.0).contains(&e.direction_bias_deg));
+        assert!((0.0..=5.0).contains(&e.lag_s));
+        let ramp = r.inputs.wind_ramp.unwrap();
+        assert!((15.0..=20.0).contains(&ramp.to_speed_mps) && ramp.duration_s == 15.0);
+        assert_eq!(r.metrics.len(), 3);
+        assert_eq!(run_trial_group(&campaign, 0, LANES as u64)[3], run_trial(&campaign, 3));
+        // With a perfect estimate NPFG flies differently (the estimate reaches the law).
+        let text = campaign.source_text.replace(
+            "scale = { dist = \"uniform\", min = 0.7, max = 1.3 }\ndirection_bias_deg = { dist = \"uniform\", min = -30.0, max = 30.0 }\nlag_s = { dist = \"uniform\", min = 0.0, max = 5.0 }",
+            "",
+        );
+        assert_ne!(text, campaign.source_text);
+        let perfect = Campaign::from_text(&text, &campaign.source_path).unwrap();
+        let p = run_trial(&perfect, 3);
+        assert_eq!(p.inputs.wind_estimate.unwrap().scale, 1.0);
+        assert_ne!(p.metrics[0], r.metrics[0], "NPFG must see the estimate");
+        assert_eq!(p.metrics[1], r.metrics[1], "AOGL ignores the estimate");
+    }
+
+    #[test]
+    fn optional_inputs_are_validated_with_key_paths() {
+        let base = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/turbulence-line.toml"),
+        )
+        .unwrap();
+        let p = std::path::Path::new("t.toml");
+        let err = |text: String| Campaign::from_text(&text, p).unwrap_err().to_string();
+        let e = err(base.replace("severity = [\"moderate\", \"severe\"]", "severity = \"moderate\"\nsigma_mps = 1.0"));
+        assert!(e.contains("turbulence"), "{e}");
+        let e = err(base.replace("altitude_m = 100.0", "altitude_m = -1.0"));
+        assert!(e.contains("turbulence.altitude_m"), "{e}");
+        let e = err(base.replace("bank_limit_deg = 35.0", "bank_limit_deg = 95.0"));
+        assert!(e.contains("vehicle.roll.bank_limit_deg"), "{e}");
+        let e = err(base.replace(
+            "severity = [\"moderate\", \"severe\"]",
+            "sigma_mps = { dist = \"uniform\", min = -1.0, max = 1.0 }",
+        ));
+        assert!(e.contains("turbulence.sigma_mps"), "{e}");
+        let e = err(format!("{base}\n[wind_schedule]\ntype = \"redraw\"\nperiod_s = 0.0\n"));
+        assert!(e.contains("wind_schedule.period_s"), "{e}");
+    }
+
+    #[test]
+    fn redraw_segments_follow_the_period() {
+        let base = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/ci-smoke.toml"),
+        )
+        .unwrap();
+        let c = Campaign::from_text(
+            &format!("{base}\n[wind_schedule]\ntype = \"redraw\"\nperiod_s = 7.0\n"),
+            std::path::Path::new("r.toml"),
+        )
+        .unwrap();
+        // 30 s / 7 s → 5 segments: the first is the [sample] draw, four re-draws.
+        let inp = TrialInputs::draw(&c, 2);
+        assert_eq!(inp.wind_segments.len(), 4);
+        // The first segment's draw is unchanged by the schedule (own purposes).
+        let plain = Campaign::from_text(&base, std::path::Path::new("p.toml")).unwrap();
+        assert_eq!(TrialInputs::draw(&plain, 2).wind_speed_mps, inp.wind_speed_mps);
+        use crosswind_sim::WindModel;
+        let mut w = inp.wind_model(&c);
+        let seg1 = crosswind_core::Vec2::from_polar(inp.wind_segments[0].0, inp.wind_segments[0].1.to_radians());
+        let z = crosswind_core::Vec2::ZERO;
+        // Compare the mean part (the gusts subtracted).
+        let g: crosswind_core::Vec2 = w.gusts.iter().map(|g| g.velocity_mps(7.0)).fold(z, |a, b| a + b);
+        assert!((w.wind_mps(7.0, z) - g - seg1).norm() < 1e-12);
+        let g: crosswind_core::Vec2 = w.gusts.iter().map(|g| g.velocity_mps(6.99)).fold(z, |a, b| a + b);
+        let seg0 = crosswind_core::Vec2::from_polar(inp.wind_speed_mps, inp.wind_dir_deg.to_radians());
+        assert!((w.wind_mps(6.99, z) - g - seg0).norm() < 1e-12);
     }
 }

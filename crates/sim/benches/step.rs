@@ -5,7 +5,7 @@
 //! crosswind plus a heading error; divan reports the time per trial and the
 //! steps per second.
 
-use crosswind_core::guidance::{Aogl, Lqr, Nlgl};
+use crosswind_core::guidance::{Aogl, Carrot, L1, L1Preset, Lqr, Nlgl, Npfg, Plos, VectorField};
 use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
 use crosswind_sim::{ConstantWind, InitialState, NoRecord, SimConfig, VehicleParams, simulate, simulate_lanes};
 use divan::counter::ItemsCount;
@@ -39,6 +39,36 @@ fn nlgl(b: divan::Bencher) {
 fn lqr(b: divan::Bencher) {
     let law = Lqr::new(1.0, 5.0, 1.0).unwrap();
     b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut law.clone())));
+}
+
+#[divan::bench]
+fn carrot(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Carrot::default())));
+}
+
+#[divan::bench]
+fn plos(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Plos::default())));
+}
+
+#[divan::bench]
+fn vector_field(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut VectorField::default())));
+}
+
+#[divan::bench]
+fn l1_px4(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut L1::from_preset(L1Preset::Px4))));
+}
+
+#[divan::bench]
+fn l1_ardupilot(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut L1::from_preset(L1Preset::Ardupilot))));
+}
+
+#[divan::bench]
+fn npfg(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Npfg::default())));
 }
 
 fn run_lanes<L: GuidanceLaw + Clone, const N: usize>(law: &L) -> f64 {

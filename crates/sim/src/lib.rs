@@ -7,6 +7,7 @@
 //! this crate only consumes what it is given.
 
 pub mod metrics;
+pub mod noise;
 pub mod paper;
 pub mod record;
 pub mod simulate;
@@ -14,7 +15,11 @@ pub mod vehicle;
 pub mod wind;
 
 pub use metrics::{TrialMetrics, TrialStatus};
+pub use noise::GaussianSource;
 pub use record::{NoRecord, Observer, Sample, TimeSeries};
 pub use simulate::{InitialState, SimConfig, SimError, simulate, simulate_lanes};
 pub use vehicle::{Vehicle, VehicleParams, VehicleState};
-pub use wind::{ConstantWind, GustShape, OneMinusCosineGust, SteadyWithGusts, WindModel};
+pub use wind::{
+    ConstantWind, DrydenParams, DrydenTurbulence, GustShape, MeanWind, OneMinusCosineGust, Severity, SteadyWithGusts,
+    TrialWind, WindEstimateError, WindModel,
+};

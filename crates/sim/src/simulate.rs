@@ -122,8 +122,8 @@ impl Lane {
             position_m: p,
             ground_velocity_mps: vg,
             heading: self.veh.state.heading,
-            airspeed_mps: params.airspeed_mps(),
-            wind_estimate_mps: w,
+            airspeed_mps: self.veh.state.airspeed_mps,
+            wind_estimate_mps: wind.estimate_mps(t, w),
             time_s: t,
             dt_s: dt,
         };
@@ -140,7 +140,11 @@ impl Lane {
             command_mps2: u,
             wind_mps: w,
         });
-        self.veh.advance(u, w, dt);
+        let u_turn = self.veh.roll_response(u, dt);
+        self.veh.advance(u_turn, w, dt);
+        if params.airspeed_dynamics().is_some() {
+            self.veh.update_airspeed(law.airspeed_command_mps(), dt);
+        }
     }
 
     fn finish(self, config: &SimConfig, path: &Path) -> TrialMetrics {
@@ -440,5 +444,63 @@ mod tests {
             m[1],
             simulate(&cfg, VehicleParams::paper(), &path, &mut Aogl::default(), &mut w1, inits[1], &mut NoRecord)
         );
+    }
+
+    #[test]
+    fn roll_lag_off_matches_the_paper_model_to_machine_precision() {
+        use crate::vehicle::RollDynamics;
+        let path = line();
+        let cfg = SimConfig::new(0.01, 60.0, 4.0).unwrap();
+        let init = InitialState { position_m: Vec2::new(-20.0, 60.0), heading_rad: 0.3 };
+        let run = |vehicle: VehicleParams| {
+            let mut rec = TimeSeries::new(1);
+            let mut wind = ConstantWind::towards(10.0, 2.0);
+            let m = simulate(&cfg, vehicle, &path, &mut Nlgl::default(), &mut wind, init, &mut rec);
+            (m, rec)
+        };
+        let (paper, rp) = run(VehicleParams::paper());
+        let no_lag =
+            VehicleParams::paper().with_roll(RollDynamics { time_constant_s: 0.0, bank_limit_rad: None }).unwrap();
+        let (m, rl) = run(no_lag);
+        let max_dev =
+            rp.samples.iter().zip(&rl.samples).map(|(a, b)| (a.position_m - b.position_m).norm()).fold(0.0, f64::max);
+        assert!(max_dev < 1e-9, "{max_dev}");
+        assert!((m.peak_abs_error_m - paper.peak_abs_error_m).abs() < 1e-9);
+        // With a lag the trajectory differs (the test above is not vacuous).
+        let lag =
+            VehicleParams::paper().with_roll(RollDynamics { time_constant_s: 0.5, bank_limit_rad: None }).unwrap();
+        let (_, rlag) = run(lag);
+        let dev =
+            rp.samples.iter().zip(&rlag.samples).map(|(a, b)| (a.position_m - b.position_m).norm()).fold(0.0, f64::max);
+        assert!(dev > 0.1, "{dev}");
+    }
+
+    #[test]
+    fn every_law_of_a_trial_sees_the_same_turbulent_wind() {
+        use crate::noise::SplitMixGaussian;
+        use crate::wind::{DrydenParams, DrydenTurbulence, MeanWind, Severity, TrialWind};
+        let path = line();
+        let cfg = SimConfig::new(0.01, 30.0, 4.0).unwrap();
+        let p = DrydenParams::low_altitude(100.0, Severity::Severe.w20_mps(), 25.0);
+        let turb = DrydenTurbulence::new(p, 0.01, 0.5, SplitMixGaussian::new(3), SplitMixGaussian::new(4)).unwrap();
+        let mut wind = TrialWind::new(MeanWind::Steady(Vec2::new(4.0, 1.0)), vec![], Some(turb), None);
+        let init = InitialState { position_m: Vec2::new(0.0, 10.0), heading_rad: 0.2 };
+        let mut a = TimeSeries::new(1);
+        let mut b = TimeSeries::new(1);
+        simulate(&cfg, VehicleParams::paper(), &path, &mut Nlgl::default(), &mut wind, init, &mut a);
+        simulate(&cfg, VehicleParams::paper(), &path, &mut Aogl::default(), &mut wind, init, &mut b);
+        let wa: Vec<Vec2> = a.samples.iter().map(|s| s.wind_mps).collect();
+        let wb: Vec<Vec2> = b.samples.iter().map(|s| s.wind_mps).collect();
+        assert_eq!(wa, wb);
+        assert_ne!(a.samples.last().unwrap().position_m, b.samples.last().unwrap().position_m);
+        assert!(wa.iter().any(|w| (*w - Vec2::new(4.0, 1.0)).norm() > 1.0));
+        // And lanes give the same bits as single runs with turbulence on.
+        let mut winds = [wind.clone(), wind.clone()];
+        let mut laws = [Nlgl::default(); 2];
+        let lanes = simulate_lanes(&cfg, VehicleParams::paper(), &path, &mut laws, &mut winds, &[init; 2]);
+        let single =
+            simulate(&cfg, VehicleParams::paper(), &path, &mut Nlgl::default(), &mut wind, init, &mut NoRecord);
+        assert_eq!(lanes[0], single);
+        assert_eq!(lanes[1], single);
     }
 }

@@ -1,13 +1,59 @@
 //! The seed paper's point-mass vehicle (eqs. 3, 34, 35):
-//! ẋ = v cos ψ + w_x, ẏ = v sin ψ + w_y, ψ̇ = u / v, |u| ≤ v²/r_min.
+//! ẋ = v cos ψ + w_x, ẏ = v sin ψ + w_y, ψ̇ = u / v, |u| ≤ v²/r_min,
+//! optionally with the roll-lag plant of laws.md §1.1 (Stastny's test bed):
+//! φ_c = clamp(atan(u/g), ±φ_max), φ̇ = (φ_c − φ)/τ_φ, ψ̇ = g·tan φ/v, and
+//! first-order airspeed dynamics V̇ = (V_c − V)/τ_V, V ∈ [V_min, V_max].
+//! With both off (the default) it is exactly the paper's model.
 
 use crosswind_core::{InvalidParameter, Vec2};
 
-/// Constant-airspeed vehicle with a lateral-acceleration limit.
+/// Standard gravity, m/s².
+pub const G_MPS2: f64 = 9.80665;
+
+/// Roll-lag plant (laws.md §1.1): the commanded lateral acceleration becomes
+/// a bank command φ_c = atan(u/g), clamped to ±`bank_limit_rad`, which the
+/// bank follows with a first-order lag of `time_constant_s`; the turn rate
+/// is ψ̇ = g·tan φ/v. `time_constant_s = 0` and no limit is the paper's
+/// model (ψ̇ = u/v) up to rounding of tan(atan(·)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RollDynamics {
+    pub time_constant_s: f64,
+    pub bank_limit_rad: Option<f64>,
+}
+
+impl RollDynamics {
+    /// Test-bed default on a line: τ_φ = 0.5 s (laws.md §1.1).
+    pub const DEFAULT_TIME_CONSTANT_S: f64 = 0.5;
+}
+
+/// Where the airspeed command comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AirspeedCommand {
+    /// The law's [`airspeed_command_mps`](crosswind_core::GuidanceLaw::airspeed_command_mps)
+    /// (NPFG), the nominal airspeed for laws that command none.
+    Law,
+    /// A fixed command, m/s.
+    Fixed(f64),
+}
+
+/// First-order airspeed response V̇ = (V_c − V)/τ_V with V_c and V kept in
+/// [`min_mps`, `max_mps`] (laws.md §1.1; test-bed τ_V = 1 s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirspeedDynamics {
+    pub time_constant_s: f64,
+    pub min_mps: f64,
+    pub max_mps: f64,
+    pub command: AirspeedCommand,
+}
+
+/// Vehicle with a lateral-acceleration limit; constant airspeed unless
+/// airspeed dynamics are given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VehicleParams {
     airspeed_mps: f64,
     u_max_mps2: f64,
+    roll: Option<RollDynamics>,
+    airspeed: Option<AirspeedDynamics>,
 }
 
 impl VehicleParams {
@@ -15,7 +61,47 @@ impl VehicleParams {
     pub fn new(airspeed_mps: f64, u_max_mps2: f64) -> Result<Self, InvalidParameter> {
         InvalidParameter::require_positive("airspeed_mps", airspeed_mps)?;
         InvalidParameter::require_positive("u_max_mps2", u_max_mps2)?;
-        Ok(Self { airspeed_mps, u_max_mps2 })
+        Ok(Self { airspeed_mps, u_max_mps2, roll: None, airspeed: None })
+    }
+
+    /// Adds the roll-lag plant.
+    pub fn with_roll(mut self, roll: RollDynamics) -> Result<Self, InvalidParameter> {
+        InvalidParameter::require_non_negative("roll.time_constant_s", roll.time_constant_s)?;
+        if let Some(l) = roll.bank_limit_rad {
+            InvalidParameter::require_positive("roll.bank_limit_rad", l)?;
+            if l >= std::f64::consts::FRAC_PI_2 {
+                return Err(InvalidParameter { name: "roll.bank_limit_rad", value: l, reason: "must be below 90°" });
+            }
+        }
+        self.roll = Some(roll);
+        Ok(self)
+    }
+
+    /// Adds airspeed dynamics; the nominal airspeed is the initial one.
+    pub fn with_airspeed_dynamics(mut self, a: AirspeedDynamics) -> Result<Self, InvalidParameter> {
+        InvalidParameter::require_non_negative("airspeed.time_constant_s", a.time_constant_s)?;
+        InvalidParameter::require_positive("airspeed.min_mps", a.min_mps)?;
+        InvalidParameter::require_positive("airspeed.max_mps", a.max_mps)?;
+        if a.min_mps > self.airspeed_mps || a.max_mps < self.airspeed_mps {
+            return Err(InvalidParameter {
+                name: "airspeed.min_mps",
+                value: a.min_mps,
+                reason: "[min_mps, max_mps] must contain the nominal airspeed",
+            });
+        }
+        if let AirspeedCommand::Fixed(v) = a.command {
+            InvalidParameter::require_positive("airspeed.command_mps", v)?;
+        }
+        self.airspeed = Some(a);
+        Ok(self)
+    }
+
+    pub fn roll(&self) -> Option<RollDynamics> {
+        self.roll
+    }
+
+    pub fn airspeed_dynamics(&self) -> Option<AirspeedDynamics> {
+        self.airspeed
     }
 
     /// From airspeed and minimum turn radius: u_max = v²/r_min (paper §5:
@@ -48,11 +134,15 @@ pub struct VehicleState {
     pub heading: Vec2,
     /// ψ, rad, unwrapped (accumulated turn), for recording.
     pub heading_rad: f64,
+    /// Bank φ, rad (+ left), used by the roll-lag plant only; starts level.
+    pub bank_rad: f64,
+    /// Airspeed, m/s; [`Vehicle::new`] sets it to the nominal airspeed.
+    pub airspeed_mps: f64,
 }
 
 impl VehicleState {
     pub fn new(position_m: Vec2, heading_rad: f64) -> Self {
-        Self { position_m, heading: Vec2::from_angle(heading_rad), heading_rad }
+        Self { position_m, heading: Vec2::from_angle(heading_rad), heading_rad, bank_rad: 0.0, airspeed_mps: 0.0 }
     }
 }
 
@@ -86,8 +176,59 @@ fn arc_coefficients(h: f64) -> (f64, f64, f64, f64) {
 }
 
 impl Vehicle {
-    pub fn new(params: VehicleParams, state: VehicleState) -> Self {
+    /// The state's airspeed is set to the nominal airspeed.
+    pub fn new(params: VehicleParams, mut state: VehicleState) -> Self {
+        state.airspeed_mps = params.airspeed_mps;
         Self { params, state }
+    }
+
+    /// The lateral acceleration the airframe delivers over the next step
+    /// for the (clipped) command `u_mps2`, advancing the bank state.
+    ///
+    /// Without roll dynamics this is `u_mps2` itself. With them, the bank
+    /// follows φ_c exactly over the held step, φ(t+Δt) = φ_c + (φ − φ_c)·e^(−Δt/τ),
+    /// and the turn uses the step's mean bank φ̄ = φ_c + (φ − φ_c)·(τ/Δt)(1 − e^(−Δt/τ)):
+    /// u_applied = g·tan φ̄.
+    #[inline]
+    pub fn roll_response(&mut self, u_mps2: f64, dt_s: f64) -> f64 {
+        let Some(r) = self.params.roll else {
+            return u_mps2;
+        };
+        let mut phi_c = (u_mps2 / G_MPS2).atan();
+        if let Some(lim) = r.bank_limit_rad {
+            phi_c = phi_c.max(-lim).min(lim);
+        }
+        let phi0 = self.state.bank_rad;
+        let (phi1, mean) = if r.time_constant_s > 0.0 {
+            let x = dt_s / r.time_constant_s;
+            let em1 = (-x).exp_m1();
+            (phi_c + (phi0 - phi_c) * (1.0 + em1), phi_c + (phi0 - phi_c) * (-em1 / x))
+        } else {
+            (phi_c, phi_c)
+        };
+        self.state.bank_rad = phi1;
+        G_MPS2 * mean.tan()
+    }
+
+    /// Advances the airspeed over `dt_s` towards the command (exact
+    /// first-order response to a held command, clamped to the limits).
+    /// `law_command` is the law's airspeed command for this step, if any.
+    #[inline]
+    pub fn update_airspeed(&mut self, law_command: Option<f64>, dt_s: f64) {
+        let Some(a) = self.params.airspeed else {
+            return;
+        };
+        let vc = match a.command {
+            AirspeedCommand::Law => law_command.filter(|v| v.is_finite()).unwrap_or(self.params.airspeed_mps),
+            AirspeedCommand::Fixed(v) => v,
+        }
+        .max(a.min_mps)
+        .min(a.max_mps);
+        let v = self.state.airspeed_mps;
+        self.state.airspeed_mps =
+            if a.time_constant_s > 0.0 { vc + (v - vc) * (-dt_s / a.time_constant_s).exp() } else { vc }
+                .max(a.min_mps)
+                .min(a.max_mps);
     }
 
     /// Clips a command to the vehicle's limit.
@@ -101,7 +242,7 @@ impl Vehicle {
     /// Ground velocity v·(cos ψ, sin ψ) + w.
     #[inline]
     pub fn ground_velocity(&self, wind_mps: Vec2) -> Vec2 {
-        self.state.heading * self.params.airspeed_mps + wind_mps
+        self.state.heading * self.state.airspeed_mps + wind_mps
     }
 
     /// Advances by `dt_s` with the (already clipped) command `u_mps2` and the
@@ -114,7 +255,7 @@ impl Vehicle {
     /// discretisation error of the closed loop is the zero-order hold itself.
     #[inline]
     pub fn advance(&mut self, u_mps2: f64, wind_mps: Vec2, dt_s: f64) {
-        let v = self.params.airspeed_mps;
+        let v = self.state.airspeed_mps;
         let h = u_mps2 * (dt_s / v);
         let (sinc, versc, cos_h, sin_h) = arc_coefficients(h);
         let c = self.state.heading;
@@ -179,6 +320,87 @@ mod tests {
         }
         let (a, b, c, s) = arc_coefficients(0.0);
         assert_eq!((a, b, c, s), (1.0, 0.0, 1.0, 0.0));
+    }
+
+    fn rolling(tau: f64, limit_deg: Option<f64>) -> Vehicle {
+        let p = VehicleParams::paper()
+            .with_roll(RollDynamics { time_constant_s: tau, bank_limit_rad: limit_deg.map(f64::to_radians) })
+            .unwrap();
+        Vehicle::new(p, VehicleState::new(Vec2::ZERO, 0.0))
+    }
+
+    #[test]
+    fn roll_step_response_has_the_time_constant() {
+        // Step command to φ_c = 20° from wings level, τ = 0.5 s, dt = 0.01 s.
+        let (tau, dt) = (0.5, 0.01);
+        let phi_c = 20f64.to_radians();
+        let u = G_MPS2 * phi_c.tan();
+        let mut v = rolling(tau, None);
+        let mut bank = vec![0.0];
+        let mut applied = Vec::new();
+        for _ in 0..300 {
+            applied.push(v.roll_response(u, dt));
+            bank.push(v.state.bank_rad);
+        }
+        // At t = τ the bank has covered 1 − e^(−1) of the step, to rounding.
+        let at_tau = bank[(tau / dt).round() as usize];
+        assert!((at_tau / phi_c - (1.0 - (-1.0f64).exp())).abs() < 1e-12, "{}", at_tau / phi_c);
+        // Time constant measured from the crossing of 63.2 %, interpolated.
+        let target = (1.0 - (-1.0f64).exp()) * phi_c;
+        let k = bank.iter().position(|&b| b >= target).unwrap();
+        let t63 = (k - 1) as f64 * dt + dt * (target - bank[k - 1]) / (bank[k] - bank[k - 1]);
+        assert!((t63 - tau).abs() < 1e-3, "t63 = {t63}");
+        // The applied acceleration rises monotonically to u.
+        assert!(applied.windows(2).all(|w| w[1] >= w[0]));
+        assert!(applied[0] > 0.0 && applied[0] < 0.02 * u);
+        assert!((applied[299] - u).abs() < 5e-3 * u); // e^(−6) of the step left
+    }
+
+    #[test]
+    fn bank_limit_is_respected() {
+        let mut v = rolling(0.5, Some(35.0));
+        let lim = 35f64.to_radians();
+        let mut last = 0.0;
+        for k in 0..2000 {
+            // A command far beyond the bank limit, alternating sign every 5 s.
+            let u = if (k / 500) % 2 == 0 { 50.0 } else { -50.0 };
+            last = v.roll_response(u, 0.01);
+            assert!(v.state.bank_rad.abs() <= lim + 1e-15);
+            assert!(last.abs() <= G_MPS2 * lim.tan() + 1e-12);
+        }
+        assert!((last + G_MPS2 * lim.tan()).abs() < 1e-3, "{last}");
+    }
+
+    #[test]
+    fn roll_without_lag_or_limit_is_the_paper_model() {
+        let mut v = rolling(0.0, None);
+        for u in [0.0, 1e-9, -3.7, 8.3333, -8.3333, 0.5] {
+            let a = v.roll_response(u, 0.01);
+            assert!((a - u).abs() <= 4.0 * f64::EPSILON * u.abs().max(1.0), "{u}: {a}");
+        }
+    }
+
+    #[test]
+    fn airspeed_follows_its_command_with_its_time_constant_and_limits() {
+        let a = AirspeedDynamics { time_constant_s: 1.0, min_mps: 18.0, max_mps: 28.0, command: AirspeedCommand::Law };
+        let p = VehicleParams::paper().with_airspeed_dynamics(a).unwrap();
+        let mut v = Vehicle::new(p, VehicleState::new(Vec2::ZERO, 0.0));
+        assert_eq!(v.state.airspeed_mps, 25.0);
+        for _ in 0..100 {
+            v.update_airspeed(Some(27.0), 0.01);
+        }
+        // After τ = 1 s: 25 + 2·(1 − e^(−1)).
+        assert!((v.state.airspeed_mps - (25.0 + 2.0 * (1.0 - (-1.0f64).exp()))).abs() < 1e-12);
+        for _ in 0..2000 {
+            v.update_airspeed(Some(40.0), 0.01);
+        }
+        assert!((v.state.airspeed_mps - 28.0).abs() < 1e-6 && v.state.airspeed_mps <= 28.0);
+        for _ in 0..2000 {
+            v.update_airspeed(None, 0.01); // no command: back to nominal
+        }
+        assert!((v.state.airspeed_mps - 25.0).abs() < 1e-6);
+        let bad = AirspeedDynamics { min_mps: 26.0, ..a };
+        assert!(VehicleParams::paper().with_airspeed_dynamics(bad).is_err());
     }
 
     #[test]

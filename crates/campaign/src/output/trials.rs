@@ -35,6 +35,104 @@ pub struct TableBuilder {
     final_abs_error_m: Vec<f64>,
     simulated_s: Vec<f64>,
     status: Vec<&'static str>,
+    /// Columns of the optional wind inputs, present only when the campaign
+    /// enables them (a campaign without them writes today's table exactly).
+    extra: ExtraColumns,
+}
+
+/// Optional-input columns: `names` fixed by the campaign, one value buffer per name.
+#[derive(Default)]
+struct ExtraColumns {
+    names: Vec<String>,
+    values: Vec<Vec<Option<f64>>>,
+    /// `turb_severity` (strings), when the intensity is given by severity.
+    severity: Option<Vec<Option<&'static str>>>,
+}
+
+/// Names of the optional-input columns of `campaign`, SI units in the names.
+pub fn extra_column_names(campaign: &Campaign) -> (Vec<String>, bool) {
+    use crate::spec::{TurbulenceIntensity, WindScheduleModel};
+    let m = &campaign.inputs;
+    let mut names = Vec::new();
+    match &m.wind_schedule {
+        Some(WindScheduleModel::Redraw { segments, .. }) => {
+            for k in 1..*segments {
+                names.push(format!("wind_seg{k}_speed_mps"));
+                names.push(format!("wind_seg{k}_dir_deg"));
+            }
+        }
+        Some(WindScheduleModel::Ramp { .. }) => {
+            names.extend(["wind_ramp_to_speed_mps", "wind_ramp_start_s", "wind_ramp_duration_s"].map(String::from));
+        }
+        None => {}
+    }
+    let mut severity = false;
+    if let Some(t) = &m.turbulence {
+        severity = matches!(t.intensity, TurbulenceIntensity::Severity(_));
+        names.extend(
+            [
+                "turb_w20_mps",
+                "turb_altitude_m",
+                "turb_sigma_u_mps",
+                "turb_sigma_v_mps",
+                "turb_length_u_m",
+                "turb_length_v_m",
+            ]
+            .map(String::from),
+        );
+    }
+    if m.wind_estimate.is_some() {
+        names.extend(["wind_est_scale", "wind_est_dir_bias_deg", "wind_est_lag_s"].map(String::from));
+    }
+    (names, severity)
+}
+
+impl ExtraColumns {
+    fn new(names: Vec<String>, severity: bool) -> Self {
+        let values = names.iter().map(|_| Vec::new()).collect();
+        Self { names, values, severity: severity.then(Vec::new) }
+    }
+
+    fn push(&mut self, inp: &crate::sampling::TrialInputs) {
+        if self.names.is_empty() && self.severity.is_none() {
+            return;
+        }
+        let mut row: Vec<Option<f64>> = Vec::with_capacity(self.names.len());
+        for &(speed, dir) in &inp.wind_segments {
+            row.push(Some(speed));
+            row.push(Some(dir));
+        }
+        if let Some(r) = inp.wind_ramp {
+            row.extend([Some(r.to_speed_mps), Some(r.start_s), Some(r.duration_s)]);
+        }
+        if let Some(t) = inp.turbulence {
+            let p = t.params;
+            row.extend([
+                t.w20_mps,
+                Some(t.altitude_m),
+                Some(p.sigma_u_mps),
+                Some(p.sigma_v_mps),
+                Some(p.length_u_m),
+                Some(p.length_v_m),
+            ]);
+        }
+        if let Some(e) = inp.wind_estimate {
+            row.extend([Some(e.scale), Some(e.direction_bias_deg), Some(e.lag_s)]);
+        }
+        assert_eq!(row.len(), self.names.len(), "optional columns out of step with the campaign");
+        for (col, v) in self.values.iter_mut().zip(row) {
+            col.push(v);
+        }
+        if let Some(sev) = &mut self.severity {
+            sev.push(inp.turbulence.and_then(|t| t.severity).map(|s| s.as_str()));
+        }
+    }
+
+    fn take(&mut self) -> Self {
+        let names = self.names.clone();
+        let fresh = Self::new(names, self.severity.is_some());
+        std::mem::replace(self, fresh)
+    }
 }
 
 /// Names of the four columns of gust `k` (0-based): the first gust has the
@@ -47,7 +145,10 @@ pub fn gust_column_names(k: usize) -> [String; 4] {
 impl TableBuilder {
     pub fn new(campaign: &Campaign) -> Self {
         let gust_count = campaign.inputs.gust.as_ref().map(|g| g.count as usize).unwrap_or(0).max(1);
-        Self::empty(gust_count)
+        let (names, severity) = extra_column_names(campaign);
+        let mut t = Self::empty(gust_count);
+        t.extra = ExtraColumns::new(names, severity);
+        t
     }
 
     pub fn len(&self) -> usize {
@@ -92,13 +193,17 @@ impl TableBuilder {
             self.final_abs_error_m.push(m.final_abs_error_m);
             self.simulated_s.push(m.simulated_s);
             self.status.push(m.status.as_str());
+            self.extra.push(inp);
         }
     }
 
     /// Builds the block's DataFrame and empties the buffers.
     pub fn take_frame(&mut self) -> Result<DataFrame> {
         let height = self.len();
+        let extra = self.extra.take();
+        let fresh_extra = std::mem::take(&mut self.extra);
         let t = std::mem::replace(self, Self::empty(self.gust_count));
+        self.extra = fresh_extra;
         let mut cols: Vec<Column> = vec![
             Column::new("trial".into(), t.trial),
             Column::new("law".into(), t.law),
@@ -111,6 +216,13 @@ impl TableBuilder {
             for (name, values) in names.into_iter().zip(g) {
                 cols.push(Column::new(name.into(), values));
             }
+        }
+        cols.extend([]);
+        if let Some(sev) = extra.severity {
+            cols.push(Column::new("turb_severity".into(), sev));
+        }
+        for (name, values) in extra.names.into_iter().zip(extra.values) {
+            cols.push(Column::new(name.into(), values));
         }
         cols.extend([
             Column::new("offset_cross_m".into(), t.offset_cross_m),
@@ -158,6 +270,7 @@ impl TableBuilder {
             final_abs_error_m: vec![],
             simulated_s: vec![],
             status: vec![],
+            extra: ExtraColumns::default(),
         }
     }
 }
@@ -198,5 +311,42 @@ impl TrialsWriter {
     pub fn finish(self) -> Result<u64> {
         self.writer.finish()?;
         Ok(self.rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trial::run_trial;
+
+    fn frame(name: &str, trials: u64) -> DataFrame {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns").join(name);
+        let c = Campaign::load(&path).unwrap().with_trials(trials);
+        let mut t = TableBuilder::new(&c);
+        for k in 0..trials {
+            t.push(&c, &run_trial(&c, k));
+        }
+        let first = t.take_frame().unwrap();
+        // A second block has the same columns (the optional ones survive take_frame).
+        t.push(&c, &run_trial(&c, trials));
+        let second = t.take_frame().unwrap();
+        assert_eq!(first.get_column_names(), second.get_column_names());
+        first
+    }
+
+    #[test]
+    fn optional_inputs_get_columns_only_when_enabled() {
+        let plain = frame("ci-smoke.toml", 2);
+        assert!(plain.get_column_names().iter().all(|n| !n.starts_with("turb_") && !n.starts_with("wind_est")));
+        let turb = frame("turbulence-line.toml", 2);
+        let sev = turb.column("turb_severity").unwrap().as_materialized_series();
+        assert_eq!(sev.str().unwrap().get(0), Some("moderate"));
+        let sigma = turb.column("turb_sigma_u_mps").unwrap().as_materialized_series().f64().unwrap().get(3).unwrap();
+        assert!((sigma - 3.195).abs() < 1e-3, "{sigma}");
+        let est = frame("wind-estimate-error.toml", 1);
+        for n in ["wind_est_scale", "wind_est_dir_bias_deg", "wind_est_lag_s", "wind_ramp_to_speed_mps", "turb_w20_mps"]
+        {
+            assert!(est.column(n).is_ok(), "{n}");
+        }
     }
 }

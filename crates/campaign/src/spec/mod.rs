@@ -10,7 +10,8 @@ use crate::error::InputError;
 use crate::laws::{LawInstance, LawSpec};
 use crosswind_core::GuidanceLaw;
 use crosswind_core::{Line, Orbit, OrbitDirection, Path, PathGeometry, Vec2};
-use crosswind_sim::{GustShape, SimConfig, VehicleParams};
+use crosswind_sim::vehicle::{AirspeedCommand, AirspeedDynamics, RollDynamics};
+use crosswind_sim::{GustShape, Severity, SimConfig, VehicleParams};
 use distribution::{Dist, DistSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path as FsPath, PathBuf};
@@ -39,6 +40,94 @@ pub struct CampaignFile {
     #[serde(default)]
     pub sample: SampleSpec,
     pub gust: Option<GustSpec>,
+    /// Dryden turbulence (off when absent).
+    pub turbulence: Option<TurbulenceSpec>,
+    /// Time-varying mean wind (steady when absent).
+    pub wind_schedule: Option<WindScheduleSpec>,
+    /// Error of the wind estimate the laws see (perfect when absent).
+    pub wind_estimate: Option<WindEstimateSpec>,
+}
+
+/// One severity for every trial, or a list cycled by trial index.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum SeverityChoice {
+    One(Severity),
+    Cycle(Vec<Severity>),
+}
+
+/// Dryden turbulence, low-altitude model (wind.md §2–3). Give exactly one of
+/// `severity`, `w20_mps` and `sigma_mps`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurbulenceSpec {
+    /// Height above ground, m: sets the scale lengths and σ_u/σ_w (wind.md §2.3).
+    pub altitude_m: f64,
+    /// light / moderate / severe (W20 = 15 / 30 / 45 kt), or a list cycled by trial.
+    pub severity: Option<SeverityChoice>,
+    /// Wind speed at 20 ft, m/s (σ_w = 0.1·W20).
+    pub w20_mps: Option<DistSpec>,
+    /// σ_u = σ_v directly, m/s.
+    pub sigma_mps: Option<DistSpec>,
+    /// Overrides L_u = L_v (default from `altitude_m`), m.
+    pub length_m: Option<f64>,
+}
+
+/// A time-varying mean wind.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WindScheduleSpec {
+    /// Speed and direction re-drawn from `[sample]` every `period_s` (ECC 2013).
+    Redraw { period_s: f64 },
+    /// The speed ramps linearly from the sampled `[sample]` speed to
+    /// `to_speed_mps` between `start_s` and `start_s + duration_s`; the
+    /// direction stays the sampled one (PX4 PR #21764: 5 → 20 m/s in 15 s).
+    Ramp { to_speed_mps: DistSpec, start_s: DistSpec, duration_s: DistSpec },
+}
+
+/// Most re-draw segments per trial (each adds two columns).
+pub const MAX_WIND_SEGMENTS: u64 = 64;
+
+/// The estimate the law sees: scale·R(direction_bias)·lag(true wind).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindEstimateSpec {
+    /// Magnitude factor (default 1).
+    pub scale: Option<DistSpec>,
+    /// Direction error, degrees CCW (default 0).
+    pub direction_bias_deg: Option<DistSpec>,
+    /// First-order estimator lag, s (default 0 = none).
+    pub lag_s: Option<DistSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RollSpec {
+    /// Roll time constant τ_φ, s (default 0.5; 0 = no lag).
+    #[serde(default = "default_roll_tau")]
+    pub time_constant_s: f64,
+    /// Bank limit φ_max, degrees (default none).
+    pub bank_limit_deg: Option<f64>,
+}
+
+fn default_roll_tau() -> f64 {
+    RollDynamics::DEFAULT_TIME_CONSTANT_S
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AirspeedDynamicsSpec {
+    /// τ_V, s (default 1).
+    #[serde(default = "default_airspeed_tau")]
+    pub time_constant_s: f64,
+    pub min_mps: f64,
+    pub max_mps: f64,
+    /// Fixed airspeed command, m/s; absent = the law's command (NPFG), else nominal.
+    pub command_mps: Option<f64>,
+}
+
+fn default_airspeed_tau() -> f64 {
+    1.0
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -48,6 +137,10 @@ pub struct VehicleSpec {
     /// Give exactly one of `min_turn_radius_m` (u_max = v²/r_min) and `u_max_mps2`.
     pub min_turn_radius_m: Option<f64>,
     pub u_max_mps2: Option<f64>,
+    /// Roll-lag plant (laws.md §1.1); absent = the paper's ψ̇ = u/v.
+    pub roll: Option<RollSpec>,
+    /// Airspeed dynamics; absent = constant airspeed.
+    pub airspeed_dynamics: Option<AirspeedDynamicsSpec>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -144,6 +237,45 @@ pub struct InputModel {
     pub offset_heading_deg: Dist,
     pub offset_along_m: Dist,
     pub gust: Option<GustModel>,
+    pub turbulence: Option<TurbulenceModel>,
+    pub wind_schedule: Option<WindScheduleModel>,
+    pub wind_estimate: Option<WindEstimateModel>,
+}
+
+/// How the turbulence intensity is given.
+#[derive(Debug, Clone)]
+pub enum TurbulenceIntensity {
+    Severity(Vec<Severity>),
+    W20(Dist),
+    Sigma(Dist),
+}
+
+#[derive(Debug, Clone)]
+pub struct TurbulenceModel {
+    pub altitude_m: f64,
+    pub intensity: TurbulenceIntensity,
+    pub length_m: Option<f64>,
+}
+
+#[derive(Debug, Clone)]
+pub enum WindScheduleModel {
+    /// Number of segments = ceil(duration / period).
+    Redraw {
+        period_s: f64,
+        segments: u64,
+    },
+    Ramp {
+        to_speed_mps: Dist,
+        start_s: Dist,
+        duration_s: Dist,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct WindEstimateModel {
+    pub scale: Dist,
+    pub direction_bias_deg: Dist,
+    pub lag_s: Dist,
 }
 
 #[derive(Debug, Clone)]
@@ -227,6 +359,59 @@ impl Campaign {
             _ => return Err(bad("vehicle", "give exactly one of `min_turn_radius_m` and `u_max_mps2`".into())),
         }
         .map_err(|e| bad(&format!("vehicle.{}", e.name), e.to_string()))?;
+        let mut vehicle = vehicle;
+        if let Some(r) = &v.roll {
+            if !(r.time_constant_s.is_finite() && r.time_constant_s >= 0.0) {
+                return Err(bad(
+                    "vehicle.roll.time_constant_s",
+                    format!("must be a finite number >= 0, got {}", r.time_constant_s),
+                ));
+            }
+            if let Some(l) = r.bank_limit_deg
+                && !(l.is_finite() && l > 0.0 && l < 90.0)
+            {
+                return Err(bad("vehicle.roll.bank_limit_deg", format!("must be in (0, 90), got {l}")));
+            }
+            let roll = RollDynamics {
+                time_constant_s: r.time_constant_s,
+                bank_limit_rad: r.bank_limit_deg.map(f64::to_radians),
+            };
+            vehicle = vehicle.with_roll(roll).map_err(|e| bad("vehicle.roll", e.to_string()))?;
+        }
+        if let Some(a) = &v.airspeed_dynamics {
+            let key = "vehicle.airspeed_dynamics";
+            if !(a.time_constant_s.is_finite() && a.time_constant_s >= 0.0) {
+                return Err(bad(
+                    &format!("{key}.time_constant_s"),
+                    format!("must be a finite number >= 0, got {}", a.time_constant_s),
+                ));
+            }
+            positive(&bad, &format!("{key}.min_mps"), a.min_mps)?;
+            positive(&bad, &format!("{key}.max_mps"), a.max_mps)?;
+            if !(a.min_mps <= v.airspeed_mps && v.airspeed_mps <= a.max_mps) {
+                return Err(bad(
+                    key,
+                    format!(
+                        "[min_mps, max_mps] = [{}, {}] must contain airspeed_mps = {}",
+                        a.min_mps, a.max_mps, v.airspeed_mps
+                    ),
+                ));
+            }
+            let command = match a.command_mps {
+                None => AirspeedCommand::Law,
+                Some(c) => {
+                    positive(&bad, &format!("{key}.command_mps"), c)?;
+                    AirspeedCommand::Fixed(c)
+                }
+            };
+            let dynamics = AirspeedDynamics {
+                time_constant_s: a.time_constant_s,
+                min_mps: a.min_mps,
+                max_mps: a.max_mps,
+                command,
+            };
+            vehicle = vehicle.with_airspeed_dynamics(dynamics).map_err(|e| bad(key, e.to_string()))?;
+        }
 
         let path_geom = match &f.path {
             PathSpec::Line { origin_m, angle_deg } => {
@@ -315,11 +500,73 @@ impl Campaign {
                     Some(m)
                 }
             },
+            turbulence: match &f.turbulence {
+                None => None,
+                Some(t) => Some(turbulence_model(&bad, t)?),
+            },
+            wind_schedule: match &f.wind_schedule {
+                None => None,
+                Some(WindScheduleSpec::Redraw { period_s }) => {
+                    positive(&bad, "wind_schedule.period_s", *period_s)?;
+                    let segments = (sim.duration_s() / period_s - 1e-9).ceil().max(1.0);
+                    if segments > MAX_WIND_SEGMENTS as f64 {
+                        return Err(bad(
+                            "wind_schedule.period_s",
+                            format!("gives {segments} segments over duration_s; at most {MAX_WIND_SEGMENTS}"),
+                        ));
+                    }
+                    Some(WindScheduleModel::Redraw { period_s: *period_s, segments: segments as u64 })
+                }
+                Some(WindScheduleSpec::Ramp { to_speed_mps, start_s, duration_s }) => {
+                    let d = |key: &str, d: &DistSpec| {
+                        d.validate().map_err(|e| bad(&format!("wind_schedule.{key}.{}", e.key), e.message))
+                    };
+                    let m = WindScheduleModel::Ramp {
+                        to_speed_mps: d("to_speed_mps", to_speed_mps)?,
+                        start_s: d("start_s", start_s)?,
+                        duration_s: d("duration_s", duration_s)?,
+                    };
+                    if let WindScheduleModel::Ramp { to_speed_mps, duration_s, .. } = &m {
+                        if to_speed_mps.lower_bound() < 0.0 {
+                            return Err(bad("wind_schedule.to_speed_mps", "a wind speed cannot be negative".into()));
+                        }
+                        if duration_s.lower_bound() < 0.0 {
+                            return Err(bad("wind_schedule.duration_s", "must be >= 0 for every draw".into()));
+                        }
+                    }
+                    Some(m)
+                }
+            },
+            wind_estimate: match &f.wind_estimate {
+                None => None,
+                Some(e) => {
+                    let d = |key: &str, d: &Option<DistSpec>, default: f64| match d {
+                        None => Ok(Dist::Constant(default)),
+                        Some(d) => d.validate().map_err(|x| bad(&format!("wind_estimate.{key}.{}", x.key), x.message)),
+                    };
+                    let m = WindEstimateModel {
+                        scale: d("scale", &e.scale, 1.0)?,
+                        direction_bias_deg: d("direction_bias_deg", &e.direction_bias_deg, 0.0)?,
+                        lag_s: d("lag_s", &e.lag_s, 0.0)?,
+                    };
+                    if m.scale.lower_bound() < 0.0 {
+                        return Err(bad("wind_estimate.scale", "must be >= 0 for every draw".into()));
+                    }
+                    if m.lag_s.lower_bound() < 0.0 {
+                        return Err(bad("wind_estimate.lag_s", "must be >= 0 for every draw".into()));
+                    }
+                    Some(m)
+                }
+            },
         };
 
         let mut warnings = Vec::new();
         let max_wind = inputs.wind_speed.upper_bound() * inputs.wind_speed_scale;
         let max_gust = inputs.gust.as_ref().map(|g| g.amplitude_mps.upper_bound() * g.count as f64).unwrap_or(0.0);
+        let max_wind = match &inputs.wind_schedule {
+            Some(WindScheduleModel::Ramp { to_speed_mps, .. }) => max_wind.max(to_speed_mps.upper_bound()),
+            _ => max_wind,
+        };
         if max_wind + max_gust >= vehicle.airspeed_mps() {
             warnings.push(format!(
                 "{}: {wind_key}: the wind (mean up to {max_wind} m/s, plus gusts up to {max_gust} m/s) can reach or exceed \
@@ -356,6 +603,36 @@ impl Campaign {
         self.trials = trials;
         self
     }
+}
+
+fn turbulence_model(
+    bad: &dyn Fn(&str, String) -> InputError,
+    t: &TurbulenceSpec,
+) -> Result<TurbulenceModel, InputError> {
+    positive(bad, "turbulence.altitude_m", t.altitude_m)?;
+    if let Some(l) = t.length_m {
+        positive(bad, "turbulence.length_m", l)?;
+    }
+    let d = |key: &str, d: &DistSpec| -> Result<Dist, InputError> {
+        let dist = d.validate().map_err(|e| bad(&format!("turbulence.{key}.{}", e.key), e.message))?;
+        if dist.lower_bound() < 0.0 {
+            return Err(bad(&format!("turbulence.{key}"), "must be >= 0 for every draw".into()));
+        }
+        Ok(dist)
+    };
+    let intensity = match (&t.severity, &t.w20_mps, &t.sigma_mps) {
+        (Some(s), None, None) => TurbulenceIntensity::Severity(match s {
+            SeverityChoice::One(s) => vec![*s],
+            SeverityChoice::Cycle(v) if v.is_empty() => {
+                return Err(bad("turbulence.severity", "the list must not be empty".into()));
+            }
+            SeverityChoice::Cycle(v) => v.clone(),
+        }),
+        (None, Some(w), None) => TurbulenceIntensity::W20(d("w20_mps", w)?),
+        (None, None, Some(s)) => TurbulenceIntensity::Sigma(d("sigma_mps", s)?),
+        _ => return Err(bad("turbulence", "give exactly one of `severity`, `w20_mps` and `sigma_mps`".into())),
+    };
+    Ok(TurbulenceModel { altitude_m: t.altitude_m, intensity, length_m: t.length_m })
 }
 
 fn positive(bad: &dyn Fn(&str, String) -> InputError, key: &str, v: f64) -> Result<(), InputError> {

@@ -9,11 +9,15 @@
 
 mod composite;
 mod constant;
+pub mod dryden;
 mod gust;
+mod trial;
 
 pub use composite::SteadyWithGusts;
 pub use constant::ConstantWind;
+pub use dryden::{DrydenParams, DrydenTurbulence, Severity};
 pub use gust::{GustShape, OneMinusCosineGust};
+pub use trial::{MeanWind, TrialWind, WindEstimateError};
 
 use crosswind_core::Vec2;
 
@@ -23,6 +27,15 @@ pub trait WindModel {
     /// position `position_m`. Called with non-decreasing times, once per step.
     fn wind_mps(&mut self, time_s: f64, position_m: Vec2) -> Vec2;
 
+    /// The wind the guidance law is told about, given the true wind
+    /// `true_wind_mps` just returned by [`WindModel::wind_mps`] for the same
+    /// step. Default: the truth (the paper's perfect knowledge). Called once
+    /// per step, after `wind_mps`.
+    #[inline]
+    fn estimate_mps(&mut self, _time_s: f64, true_wind_mps: Vec2) -> Vec2 {
+        true_wind_mps
+    }
+
     /// Returns the model to its state at t = 0 (to replay a trial for another law).
     fn reset(&mut self) {}
 }
@@ -30,6 +43,9 @@ pub trait WindModel {
 impl<T: WindModel + ?Sized> WindModel for Box<T> {
     fn wind_mps(&mut self, time_s: f64, position_m: Vec2) -> Vec2 {
         (**self).wind_mps(time_s, position_m)
+    }
+    fn estimate_mps(&mut self, time_s: f64, true_wind_mps: Vec2) -> Vec2 {
+        (**self).estimate_mps(time_s, true_wind_mps)
     }
     fn reset(&mut self) {
         (**self).reset()

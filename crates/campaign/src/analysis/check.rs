@@ -1,0 +1,310 @@
+//! `crosswind check DIR --thresholds FILE`: pass/fail gates on a result.
+//!
+//! ```toml
+//! [[gate]]
+//! law = "aogl"
+//! metric = "peak_abs_error_m"
+//! stat = "p95"                       # mean | median | min | max | pNN | wilks95 | violation_rate | violation_rate_hi95
+//! max = 7.0                          # and/or min
+//! filter = "wind_speed_mps < 10"     # optional: COLUMN OP NUMBER, OP one of < <= > >= == !=
+//! ```
+
+use super::summarize::group_stats;
+use super::{LawRows, load, numeric_columns, schema, trials_path};
+use crate::error::{CliError, InputError};
+use crate::spec::parse_toml;
+use crate::stats::quantile_linear;
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThresholdsFile {
+    /// Free text: how the limits were set.
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub gate: Vec<GateSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GateSpec {
+    pub law: String,
+    /// A numeric column of trials.parquet; not needed for violation rates.
+    pub metric: Option<String>,
+    pub stat: String,
+    pub max: Option<f64>,
+    pub min: Option<f64>,
+    pub filter: Option<String>,
+}
+
+/// The statistic a gate computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stat {
+    Mean,
+    Min,
+    Max,
+    /// Linear-interpolated quantile in [0, 1].
+    Quantile(f64),
+    /// One-sided 95/95 Wilks upper bound (needs ≥ 59 trials).
+    Wilks95,
+    ViolationRate,
+    /// Upper end of the two-sided 95 % Clopper–Pearson interval.
+    ViolationRateHi95,
+}
+
+fn parse_stat(s: &str) -> Option<Stat> {
+    Some(match s {
+        "mean" => Stat::Mean,
+        "min" => Stat::Min,
+        "max" => Stat::Max,
+        "median" => Stat::Quantile(0.5),
+        "wilks95" => Stat::Wilks95,
+        "violation_rate" => Stat::ViolationRate,
+        "violation_rate_hi95" => Stat::ViolationRateHi95,
+        p if p.starts_with('p') => {
+            let v: f64 = p[1..].parse().ok()?;
+            if !(0.0..=100.0).contains(&v) {
+                return None;
+            }
+            Stat::Quantile(v / 100.0)
+        }
+        _ => return None,
+    })
+}
+
+/// `COLUMN OP NUMBER`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Filter {
+    pub column: String,
+    pub op: &'static str,
+    pub value: f64,
+}
+
+impl Filter {
+    pub fn parse(text: &str) -> Option<Self> {
+        for op in ["<=", ">=", "==", "!=", "<", ">"] {
+            if let Some((c, v)) = text.split_once(op) {
+                let value: f64 = v.trim().parse().ok()?;
+                let column = c.trim().to_string();
+                if column.is_empty() || column.contains(char::is_whitespace) || !value.is_finite() {
+                    return None;
+                }
+                return Some(Filter { column, op, value });
+            }
+        }
+        None
+    }
+    pub fn keep(&self, x: f64) -> bool {
+        match self.op {
+            "<" => x < self.value,
+            "<=" => x <= self.value,
+            ">" => x > self.value,
+            ">=" => x >= self.value,
+            "==" => x == self.value,
+            _ => x != self.value,
+        }
+    }
+}
+
+/// A validated gate.
+#[derive(Debug, Clone)]
+pub struct Gate {
+    pub law: String,
+    pub metric: String,
+    pub stat_name: String,
+    pub stat: Stat,
+    pub max: Option<f64>,
+    pub min: Option<f64>,
+    pub filter: Option<Filter>,
+    pub filter_text: Option<String>,
+}
+
+/// The outcome of one gate.
+#[derive(Debug, Clone)]
+pub struct GateResult {
+    pub gate: Gate,
+    pub trials: u64,
+    /// None when the statistic is not available (e.g. no trials pass the filter).
+    pub value: Option<f64>,
+    pub pass: bool,
+    pub note: String,
+}
+
+impl GateResult {
+    pub fn line(&self) -> String {
+        let g = &self.gate;
+        let what = if matches!(g.stat, Stat::ViolationRate | Stat::ViolationRateHi95) {
+            format!("{} {}", g.law, g.stat_name)
+        } else {
+            format!("{} {}({})", g.law, g.stat_name, g.metric)
+        };
+        let filt = g.filter_text.as_ref().map(|f| format!(" where {f}")).unwrap_or_default();
+        let limit = match (g.min, g.max) {
+            (Some(lo), Some(hi)) => format!("in [{lo}, {hi}]"),
+            (Some(lo), None) => format!(">= {lo}"),
+            (None, Some(hi)) => format!("<= {hi}"),
+            (None, None) => String::new(),
+        };
+        let value = self.value.map(|v| format!("{v:.4}")).unwrap_or_else(|| "n/a".into());
+        let note = if self.note.is_empty() { String::new() } else { format!("  ({})", self.note) };
+        format!(
+            "{}  {what}{filt} = {value}  limit {limit}  [{} trials]{note}",
+            if self.pass { "PASS" } else { "FAIL" },
+            self.trials
+        )
+    }
+}
+
+/// Reads and validates a thresholds file against the columns and laws of
+/// the trials table (every problem is an input error naming the key).
+pub fn load_gates(file: &Path, columns: &[String], laws: &[String]) -> Result<Vec<Gate>, InputError> {
+    let text = std::fs::read_to_string(file).map_err(|e| InputError::read(file, e))?;
+    let spec: ThresholdsFile = parse_toml(&text, file)?;
+    if spec.gate.is_empty() {
+        return Err(InputError::invalid(file, "gate", "no [[gate]] tables"));
+    }
+    let mut gates = Vec::new();
+    for (i, g) in spec.gate.iter().enumerate() {
+        let key = |k: &str| format!("gate[{i}].{k}");
+        let bad = |k: &str, m: String| InputError::invalid(file, &key(k), m);
+        if !laws.contains(&g.law) {
+            return Err(bad("law", format!("{:?} is not a law of this result; laws: {}", g.law, laws.join(", "))));
+        }
+        let stat = parse_stat(&g.stat).ok_or_else(|| {
+            bad(
+                "stat",
+                format!(
+                    "unknown statistic {:?}; expected mean, median, min, max, pNN (e.g. p95), wilks95, violation_rate or violation_rate_hi95",
+                    g.stat
+                ),
+            )
+        })?;
+        let rate = matches!(stat, Stat::ViolationRate | Stat::ViolationRateHi95);
+        let metric = match (&g.metric, rate) {
+            (Some(m), false) => {
+                if !columns.contains(m) {
+                    return Err(bad("metric", format!("{m:?} is not a numeric column of trials.parquet")));
+                }
+                m.clone()
+            }
+            (None, false) => return Err(bad("metric", format!("required for stat = {:?}", g.stat))),
+            (Some(m), true) if m != "time_outside_band_s" => {
+                return Err(bad(
+                    "metric",
+                    format!(
+                        "a violation rate counts trials with time_outside_band_s > 0; leave `metric` out (got {m:?})"
+                    ),
+                ));
+            }
+            (_, true) => "time_outside_band_s".to_string(),
+        };
+        if g.max.is_none() && g.min.is_none() {
+            return Err(bad("max", "give `max` and/or `min`".into()));
+        }
+        for (k, v) in [("max", g.max), ("min", g.min)] {
+            if let Some(v) = v
+                && !v.is_finite()
+            {
+                return Err(bad(k, "must be a finite number".into()));
+            }
+        }
+        if let (Some(lo), Some(hi)) = (g.min, g.max)
+            && lo > hi
+        {
+            return Err(bad("max", format!("must be >= min ({hi} < {lo})")));
+        }
+        let filter = match &g.filter {
+            None => None,
+            Some(f) => {
+                let parsed = Filter::parse(f).ok_or_else(|| {
+                    bad("filter", format!("{f:?}: expected COLUMN OP NUMBER with OP one of < <= > >= == !="))
+                })?;
+                if !columns.contains(&parsed.column) {
+                    return Err(bad(
+                        "filter",
+                        format!("{:?} is not a numeric column of trials.parquet", parsed.column),
+                    ));
+                }
+                Some(parsed)
+            }
+        };
+        gates.push(Gate {
+            law: g.law.clone(),
+            metric,
+            stat_name: g.stat.clone(),
+            stat,
+            max: g.max,
+            min: g.min,
+            filter,
+            filter_text: g.filter.clone(),
+        });
+    }
+    Ok(gates)
+}
+
+/// Evaluates one gate on one law's rows.
+pub fn evaluate(gate: &Gate, rows: &LawRows) -> GateResult {
+    let idx: Vec<usize> = match &gate.filter {
+        None => (0..rows.len()).collect(),
+        Some(f) => {
+            let x = rows.col(&f.column);
+            (0..rows.len()).filter(|&i| f.keep(x[i])).collect()
+        }
+    };
+    let col = rows.col(&gate.metric);
+    let mut v: Vec<f64> = idx.iter().map(|&i| col[i]).collect();
+    v.sort_by(f64::total_cmp);
+    let mut note = String::new();
+    let value = if idx.is_empty() {
+        note = "no trials pass the filter".into();
+        None
+    } else {
+        match gate.stat {
+            Stat::Mean => Some(v.iter().sum::<f64>() / v.len() as f64),
+            Stat::Min => v.first().copied(),
+            Stat::Max => v.last().copied(),
+            Stat::Quantile(q) => Some(quantile_linear(&v, q)),
+            Stat::Wilks95 | Stat::ViolationRate | Stat::ViolationRateHi95 => {
+                let g = group_stats(rows, &idx);
+                match gate.stat {
+                    Stat::ViolationRate => Some(g.violation_rate.value),
+                    Stat::ViolationRateHi95 => g.violation_rate.hi95,
+                    _ => {
+                        if g.wilks_95_95_m.is_none() {
+                            note = "Wilks 95/95 needs at least 59 trials".into();
+                        }
+                        // The Wilks order depends on n only; applied to this metric.
+                        g.wilks_order.map(|m| v[v.len() - m as usize])
+                    }
+                }
+            }
+        }
+    };
+    let pass = value.is_some_and(|x| gate.max.is_none_or(|m| x <= m) && gate.min.is_none_or(|m| x >= m));
+    GateResult { gate: gate.clone(), trials: idx.len() as u64, value, pass, note }
+}
+
+/// `crosswind check`: evaluates every gate; the caller prints the lines and
+/// exits 1 if any failed.
+pub fn run(dir: &Path, thresholds: &Path) -> Result<Vec<GateResult>, CliError> {
+    let trials = trials_path(dir)?;
+    let schema = schema(&trials).map_err(CliError::Runtime)?;
+    let columns = numeric_columns(&schema);
+    let laws_df = load(&trials, &[]).map_err(CliError::Runtime)?;
+    let laws: Vec<String> = laws_df.iter().map(|l| l.law.clone()).collect();
+    let gates = load_gates(thresholds, &columns, &laws)?;
+    let mut needed: Vec<String> =
+        vec!["peak_abs_error_m".into(), "time_outside_band_s".into(), "effort_u2".into(), "saturated_fraction".into()];
+    for g in &gates {
+        needed.push(g.metric.clone());
+        if let Some(f) = &g.filter {
+            needed.push(f.column.clone());
+        }
+    }
+    needed.sort();
+    needed.dedup();
+    let rows = load(&trials, &needed).map_err(CliError::Runtime)?;
+    Ok(gates.iter().map(|g| evaluate(g, rows.iter().find(|r| r.law == g.law).expect("law validated"))).collect())
+}

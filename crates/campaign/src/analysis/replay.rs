@@ -1,0 +1,275 @@
+//! `crosswind replay DIR --trial N [--law LABEL]`: re-flies one trial from
+//! the campaign stored in the result, checks that its metrics are
+//! bit-identical to the table's row, and writes the time series
+//! (`DIR/replay/trial-N.parquet`) and SVG figures.
+
+use super::{METRIC_COLUMNS, trials_path};
+use crate::error::{CliError, InputError};
+use crate::plot::{self, Chart, GREY, PALETTE, Series};
+use crate::runner::CAMPAIGN_FILE;
+use crate::spec::Campaign;
+use crate::trial::replay_law;
+use anyhow::{Context, anyhow};
+use crosswind_core::PathGeometry;
+use crosswind_sim::{TimeSeries, TrialMetrics, TrialStatus};
+use polars::prelude::*;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// One law's replay.
+#[derive(Debug, Clone)]
+pub struct LawReplay {
+    pub law: String,
+    pub metrics: TrialMetrics,
+    /// The row of `trials.parquet` for this trial and law.
+    pub table: TrialMetrics,
+    pub series: TimeSeries,
+}
+
+impl LawReplay {
+    /// Every metric equal to the table's, bit for bit.
+    pub fn identical(&self) -> bool {
+        metric_bits(&self.metrics) == metric_bits(&self.table)
+    }
+}
+
+/// The metrics as bit patterns (so that NaN = NaN and 0.0 ≠ −0.0).
+pub fn metric_bits(m: &TrialMetrics) -> Vec<u64> {
+    vec![
+        m.peak_abs_error_m.to_bits(),
+        m.rms_error_m.to_bits(),
+        m.mean_abs_error_m.to_bits(),
+        m.time_outside_band_s.to_bits(),
+        m.band_exits as u64,
+        m.first_exit_s.map(f64::to_bits).unwrap_or(u64::MAX),
+        m.settle_time_s.to_bits(),
+        m.effort_u2.to_bits(),
+        m.effort_abs_u.to_bits(),
+        m.saturated_fraction.to_bits(),
+        m.final_abs_error_m.to_bits(),
+        m.simulated_s.to_bits(),
+        m.status as u64,
+    ]
+}
+
+/// Loads the campaign stored in a result directory.
+pub fn stored_campaign(dir: &Path) -> Result<Campaign, CliError> {
+    let p = dir.join(CAMPAIGN_FILE);
+    Ok(Campaign::load(&p)?)
+}
+
+fn status_from_str(s: &str) -> anyhow::Result<TrialStatus> {
+    Ok(match s {
+        "ok" => TrialStatus::Ok,
+        "diverged" => TrialStatus::Diverged,
+        "not_captured" => TrialStatus::NotCaptured,
+        other => return Err(anyhow!("unknown status {other:?}")),
+    })
+}
+
+/// The metric rows of trial `trial` in the table, per law label.
+pub fn table_rows(trials: &Path, trial: u64) -> anyhow::Result<Vec<(String, TrialMetrics)>> {
+    let mut cols = vec![col("law"), col("status")];
+    cols.extend(METRIC_COLUMNS.iter().map(|c| col(*c)));
+    let df = LazyFrame::scan_parquet(PlRefPath::new(trials.to_string_lossy().as_ref()), ScanArgsParquet::default())?
+        .filter(col("trial").eq(lit(trial)))
+        .select(cols)
+        .collect_with_engine(Engine::Streaming)?
+        .unwrap_single();
+    let f = |name: &str| -> anyhow::Result<Vec<Option<f64>>> {
+        Ok(df.column(name)?.cast(&DataType::Float64)?.f64()?.iter().collect())
+    };
+    let laws: Vec<String> = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
+    let status: Vec<String> = df.column("status")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
+    let v: Vec<Vec<Option<f64>>> = METRIC_COLUMNS.iter().map(|c| f(c)).collect::<anyhow::Result<_>>()?;
+    let exits: Vec<u32> =
+        df.column("band_exits")?.cast(&DataType::UInt32)?.u32()?.iter().map(|x| x.unwrap_or(0)).collect();
+    let g = |k: usize, i: usize| v[k][i].unwrap_or(f64::NAN);
+    let mut out = Vec::new();
+    for i in 0..laws.len() {
+        out.push((
+            laws[i].clone(),
+            TrialMetrics {
+                peak_abs_error_m: g(0, i),
+                rms_error_m: g(1, i),
+                mean_abs_error_m: g(2, i),
+                time_outside_band_s: g(3, i),
+                band_exits: exits[i],
+                first_exit_s: v[5][i],
+                settle_time_s: g(6, i),
+                effort_u2: g(7, i),
+                effort_abs_u: g(8, i),
+                saturated_fraction: g(9, i),
+                final_abs_error_m: g(10, i),
+                simulated_s: g(11, i),
+                status: status_from_str(&status[i])?,
+            },
+        ));
+    }
+    Ok(out)
+}
+
+/// Re-flies trial `trial` for the law `law` (or every law).
+pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Vec<LawReplay>), CliError> {
+    let trials = trials_path(dir)?;
+    let campaign = stored_campaign(dir)?;
+    let rows = table_rows(&trials, trial).map_err(CliError::Runtime)?;
+    if rows.is_empty() {
+        return Err(InputError::Argument(format!(
+            "--trial {trial}: {} has no such trial (trials are numbered from 0)",
+            trials.display()
+        ))
+        .into());
+    }
+    let labels: Vec<&str> = campaign.laws.iter().map(|l| l.label.as_str()).collect();
+    if let Some(l) = law
+        && !labels.contains(&l)
+    {
+        return Err(
+            InputError::Argument(format!("--law {l}: not a law of this result; laws: {}", labels.join(", "))).into()
+        );
+    }
+    let mut out = Vec::new();
+    for (k, entry) in campaign.laws.iter().enumerate() {
+        if law.is_some_and(|l| l != entry.label) {
+            continue;
+        }
+        let table = rows
+            .iter()
+            .find(|(l, _)| *l == entry.label)
+            .map(|(_, m)| *m)
+            .ok_or_else(|| CliError::Failed(format!("trial {trial} has no row for law {}", entry.label)))?;
+        let mut series = TimeSeries::new(1);
+        let metrics = replay_law(&campaign, trial, k, &mut series);
+        out.push(LawReplay { law: entry.label.clone(), metrics, table, series });
+    }
+    Ok((campaign, out))
+}
+
+/// Writes the time series of every replayed law as one long table.
+pub fn write_series(path: &Path, replays: &[LawReplay]) -> anyhow::Result<()> {
+    let all = || replays.iter().flat_map(|r| r.series.samples.iter().map(move |s| (r, s)));
+    let height = all().count();
+    let f = |g: &dyn Fn(&crosswind_sim::Sample) -> f64| all().map(|(_, s)| g(s)).collect::<Vec<f64>>();
+    let mut df = DataFrame::new(
+        height,
+        vec![
+            Column::new("law".into(), all().map(|(r, _)| r.law.clone()).collect::<Vec<_>>()),
+            Column::new("t_s".into(), f(&|s| s.time_s)),
+            Column::new("x_m".into(), f(&|s| s.position_m.x)),
+            Column::new("y_m".into(), f(&|s| s.position_m.y)),
+            Column::new("psi_rad".into(), f(&|s| s.heading_rad)),
+            Column::new("d_m".into(), f(&|s| s.cross_track_m)),
+            Column::new("d_dot_mps".into(), f(&|s| s.cross_track_rate_mps)),
+            Column::new("u_mps2".into(), f(&|s| s.command_mps2)),
+            Column::new("wind_x_mps".into(), f(&|s| s.wind_mps.x)),
+            Column::new("wind_y_mps".into(), f(&|s| s.wind_mps.y)),
+        ],
+    )?;
+    let tmp = path.with_extension("parquet.tmp");
+    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    ParquetWriter::new(file).finish(&mut df)?;
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
+/// The colour of law `k` of the campaign.
+pub fn law_color(campaign: &Campaign, law: &str) -> plotters::style::RGBColor {
+    let k = campaign.laws.iter().position(|l| l.label == law).unwrap_or(0);
+    PALETTE[k % PALETTE.len()]
+}
+
+/// The desired path near the replayed trajectories, as a grey series.
+fn path_series(campaign: &Campaign, replays: &[LawReplay]) -> Series {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for r in replays {
+        for s in &r.series.samples {
+            let a = campaign.path.locate(s.position_m).along_track_m;
+            lo = lo.min(a);
+            hi = hi.max(a);
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 1.0);
+    }
+    let pts = (0..=200)
+        .map(|i| {
+            let p = campaign.path.point_at(lo + (hi - lo) * i as f64 / 200.0);
+            (p.x, p.y)
+        })
+        .collect();
+    let mut s = Series::new("desired path", pts, GREY);
+    s.width = 1;
+    s
+}
+
+/// Draws trajectory, error and command figures with file names
+/// `{stem}-trajectory.svg`, `-error.svg`, `-command.svg`; returns the paths.
+pub fn draw_figures(
+    out_dir: &Path,
+    stem: &str,
+    title: &str,
+    campaign: &Campaign,
+    replays: &[LawReplay],
+) -> anyhow::Result<Vec<PathBuf>> {
+    let mut paths = Vec::new();
+    let band = campaign.sim.band_m();
+    let t_end = replays.iter().filter_map(|r| r.series.samples.last()).map(|s| s.time_s).fold(0.0, f64::max);
+
+    let t = format!("{title}: trajectory");
+    let mut c = Chart::new(&t, "x (m)", "y (m)");
+    c.equal_aspect = true;
+    c.series.push(path_series(campaign, replays));
+    for r in replays {
+        let pts = r.series.samples.iter().map(|s| (s.position_m.x, s.position_m.y)).collect();
+        c.series.push(Series::new(r.law.clone(), pts, law_color(campaign, &r.law)));
+    }
+    let p = out_dir.join(format!("{stem}-trajectory.svg"));
+    plot::draw(&p, &c)?;
+    paths.push(p);
+
+    let t = format!("{title}: cross-track error");
+    let mut c = Chart::new(&t, "time (s)", "cross-track error d (m, left positive)");
+    for sign in [1.0, -1.0] {
+        let mut s = Series::new(
+            if sign > 0.0 { "band ±d_b" } else { "" },
+            vec![(0.0, sign * band), (t_end, sign * band)],
+            GREY,
+        );
+        s.width = 1;
+        c.series.push(s);
+    }
+    for r in replays {
+        let pts = r.series.samples.iter().map(|s| (s.time_s, s.cross_track_m)).collect();
+        c.series.push(Series::new(r.law.clone(), pts, law_color(campaign, &r.law)));
+    }
+    let p = out_dir.join(format!("{stem}-error.svg"));
+    plot::draw(&p, &c)?;
+    paths.push(p);
+
+    let t = format!("{title}: lateral acceleration command");
+    let mut c = Chart::new(&t, "time (s)", "applied command u (m/s², left positive)");
+    for r in replays {
+        let pts = r.series.samples.iter().map(|s| (s.time_s, s.command_mps2)).collect();
+        c.series.push(Series::new(r.law.clone(), pts, law_color(campaign, &r.law)));
+    }
+    let p = out_dir.join(format!("{stem}-command.svg"));
+    plot::draw(&p, &c)?;
+    paths.push(p);
+    Ok(paths)
+}
+
+/// `crosswind replay`: re-flies, writes `DIR/replay/trial-N.parquet` and the
+/// figures, and fails (exit 1) if any metric differs from the table.
+pub fn run(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Vec<LawReplay>, Vec<PathBuf>), CliError> {
+    let (campaign, replays) = replay(dir, trial, law)?;
+    let out = dir.join("replay");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display())).map_err(CliError::Runtime)?;
+    let stem = format!("trial-{trial}");
+    let pq = out.join(format!("{stem}.parquet"));
+    write_series(&pq, &replays).map_err(CliError::Runtime)?;
+    let mut files = vec![pq];
+    let title = format!("{} trial {trial}", campaign.name);
+    files.extend(draw_figures(&out, &stem, &title, &campaign, &replays).map_err(CliError::Runtime)?);
+    Ok((replays, files))
+}

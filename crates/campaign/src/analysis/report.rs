@@ -1,0 +1,278 @@
+//! `crosswind report DIR [--out reports/NAME]`: a Markdown report with SVG
+//! figures — CDF of peak error, band-violation probability against wind
+//! speed (Clopper–Pearson bars), peak error against wind direction relative
+//! to the path, effort against error, and each law's worst trial replayed.
+
+use super::replay::{self, LawReplay, law_color, stored_campaign};
+use super::summarize::{self, BinSpec, Summary, format_tables};
+use super::{LawRows, load, trials_path};
+use crate::error::{CliError, InputError};
+use crate::plot::{self, Chart, Series};
+use crate::stats::clopper_pearson;
+use crate::trial::replay_law;
+use anyhow::Context;
+use crosswind_sim::TimeSeries;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// At most this many points per law in a scatter figure (the first trials),
+/// so that the SVG stays small for million-trial campaigns.
+pub const SCATTER_POINTS: usize = 5000;
+/// Bins of wind speed in the violation figure.
+pub const WIND_BINS: usize = 6;
+
+/// What a report wrote.
+#[derive(Debug, Clone)]
+pub struct ReportFiles {
+    pub markdown: PathBuf,
+    pub figures: Vec<PathBuf>,
+}
+
+fn scatter(label: &str, pts: Vec<(f64, f64)>, color: plotters::style::RGBColor) -> Series {
+    let mut s = Series::new(label, pts, color);
+    s.scatter = true;
+    s.point_size = 2;
+    s
+}
+
+fn cdf_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]) -> anyhow::Result<()> {
+    let mut c = Chart::new("Empirical CDF of peak cross-track error", "peak |d| (m)", "fraction of trials ≤ x");
+    c.legend_upper_left = false;
+    for l in laws {
+        let mut v: Vec<f64> = l.col("peak_abs_error_m").to_vec();
+        v.sort_by(f64::total_cmp);
+        let n = v.len() as f64;
+        let mut pts = Vec::with_capacity(2 * v.len());
+        for (i, x) in v.iter().enumerate() {
+            pts.push((*x, i as f64 / n));
+            pts.push((*x, (i + 1) as f64 / n));
+        }
+        c.series.push(Series::new(l.law.clone(), pts, law_color(campaign, &l.law)));
+    }
+    c.legend_upper_left = true;
+    plot::draw(path, &c)
+}
+
+fn violation_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]) -> anyhow::Result<()> {
+    let hi = laws.iter().flat_map(|l| l.col("wind_speed_mps").iter().copied()).fold(0.0f64, f64::max).max(1e-9);
+    let edges: Vec<f64> = (0..=WIND_BINS).map(|k| hi * k as f64 / WIND_BINS as f64).collect();
+    let bins = BinSpec { column: "wind_speed_mps".into(), edges: edges.clone() };
+    let mut c = Chart::new(
+        "Band-violation probability against wind speed (95 % Clopper–Pearson)",
+        "wind speed (m/s)",
+        "P(band violation)",
+    );
+    let width = hi / WIND_BINS as f64;
+    let nl = laws.len().max(1) as f64;
+    for (k, l) in laws.iter().enumerate() {
+        let mut n = [0u64; WIND_BINS];
+        let mut x = [0u64; WIND_BINS];
+        for (i, &w) in l.col("wind_speed_mps").iter().enumerate() {
+            if let Some(b) = bins.bin(w) {
+                n[b] += 1;
+                x[b] += l.violated(i) as u64;
+            }
+        }
+        // Offset the laws a little within each bin so that bars do not overlap.
+        let shift = (k as f64 - (nl - 1.0) / 2.0) * 0.12 * width;
+        let mut s = Series::new(l.law.clone(), vec![], law_color(campaign, &l.law));
+        for b in 0..WIND_BINS {
+            if n[b] == 0 {
+                continue;
+            }
+            let xm = 0.5 * (edges[b] + edges[b + 1]) + shift;
+            let (lo, up) = clopper_pearson(x[b], n[b], 0.05);
+            s.points.push((xm, x[b] as f64 / n[b] as f64));
+            s.error_bars.push((xm, lo, up));
+        }
+        c.series.push(s);
+    }
+    c.legend_upper_left = true;
+    plot::draw(path, &c)
+}
+
+fn direction_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]) -> anyhow::Result<()> {
+    let mut c = Chart::new(
+        "Peak error against wind direction relative to the path",
+        "wind direction relative to the path tangent (deg)",
+        "peak |d| (m)",
+    );
+    for l in laws {
+        let (d, p) = (l.col("wind_dir_rel_path_deg"), l.col("peak_abs_error_m"));
+        let pts = d.iter().zip(p).take(SCATTER_POINTS).map(|(&a, &b)| (a, b)).collect();
+        c.series.push(scatter(&l.law, pts, law_color(campaign, &l.law)));
+    }
+    plot::draw(path, &c)
+}
+
+fn effort_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]) -> anyhow::Result<()> {
+    let mut c = Chart::new("Control effort against peak error", "peak |d| (m)", "effort ∫u² dt (m²/s³)");
+    for l in laws {
+        let (p, e) = (l.col("peak_abs_error_m"), l.col("effort_u2"));
+        let pts = p.iter().zip(e).take(SCATTER_POINTS).map(|(&a, &b)| (a, b)).collect();
+        c.series.push(scatter(&l.law, pts, law_color(campaign, &l.law)));
+    }
+    plot::draw(path, &c)
+}
+
+/// The trial with the largest peak error of each law.
+pub fn worst_trials(laws: &[LawRows]) -> Vec<(String, u64, f64)> {
+    laws.iter()
+        .filter_map(|l| {
+            let p = l.col("peak_abs_error_m");
+            (0..l.len()).max_by(|&a, &b| p[a].total_cmp(&p[b])).map(|i| (l.law.clone(), l.trial[i], p[i]))
+        })
+        .collect()
+}
+
+fn md_table(s: &Summary) -> String {
+    let mut out = String::new();
+    out.push_str("| law | group | trials | mean m | median m [95 % CI] | p95 m [95 % CI] | p99 m [95 % CI] | max m | Wilks 95/95 m | violations [95 % CI] | effort mean | effort p95 | saturated | diverged |\n");
+    out.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let ci = |e: &summarize::Estimate| match (e.lo95, e.hi95) {
+        (Some(l), Some(h)) => format!("{:.3} [{l:.3}, {h:.3}]", e.value),
+        _ => format!("{:.3} [n too small]", e.value),
+    };
+    for g in &s.groups {
+        let v = &g.violation_rate;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {:.3} | {} | {} | {} | {:.3} | {} | {:.2} % [{:.2}, {:.2}] | {:.1} | {:.1} | {:.2} % | {} |",
+            g.law,
+            summarize::bin_label(g).unwrap_or_else(|| "all".into()),
+            g.trials,
+            g.peak_mean_m,
+            ci(&g.peak_median_m),
+            ci(&g.peak_p95_m),
+            ci(&g.peak_p99_m),
+            g.peak_max_m,
+            g.wilks_95_95_m.map(|w| format!("{w:.3}")).unwrap_or_else(|| "n < 59".into()),
+            100.0 * v.value,
+            100.0 * v.lo95.unwrap_or(f64::NAN),
+            100.0 * v.hi95.unwrap_or(f64::NAN),
+            g.effort_u2_mean,
+            g.effort_u2_p95,
+            100.0 * g.saturated_fraction_mean,
+            g.diverged
+        );
+    }
+    if !s.comparisons.is_empty() {
+        out.push_str("\n| A vs B | pairs | Δ peak median m | Δ peak p95 m | A better | A-only violations | B-only violations | McNemar p |\n");
+        out.push_str("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+        for c in &s.comparisons {
+            let _ = writeln!(
+                out,
+                "| {} vs {} | {} | {:.3} | {:.3} | {:.1} % | {} | {} | {:.4} |",
+                c.law_a,
+                c.law_b,
+                c.pairs,
+                c.delta_peak_median_m,
+                c.delta_peak_p95_m,
+                100.0 * c.a_better_fraction,
+                c.a_only_violations,
+                c.b_only_violations,
+                c.mcnemar_p
+            );
+        }
+    }
+    out
+}
+
+/// `crosswind report`.
+pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
+    let trials = trials_path(dir)?;
+    let campaign = stored_campaign(dir)?;
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| campaign.name.clone());
+    let out = out.map(Path::to_path_buf).unwrap_or_else(|| Path::new("reports").join(&name));
+    if out.is_file() {
+        return Err(InputError::Argument(format!("--out {}: is a file, not a folder", out.display())).into());
+    }
+    let by = vec![BinSpec {
+        column: "wind_speed_mps".into(),
+        edges: vec![0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 60.0],
+    }];
+    summarize::validate_bins(&trials, &by)?;
+    let mut cols = summarize::needed_columns(&by);
+    cols.push("wind_dir_rel_path_deg".into());
+    let laws = load(&trials, &cols).map_err(CliError::Runtime)?;
+    let mut s = summarize::summarize_rows(&laws, &by);
+    // Only the wind bins that hold trials.
+    s.groups.retain(|g| g.by.is_none() || g.trials > 0);
+    s.notes.retain(|n| !n.contains("are in no bin"));
+
+    let rt = |e: anyhow::Error| CliError::Runtime(e);
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display())).map_err(rt)?;
+    let mut figures = Vec::new();
+    let fig = |f: &str| out.join(f);
+    cdf_figure(&fig("peak_error_cdf.svg"), &campaign, &laws).map_err(rt)?;
+    violation_figure(&fig("violation_vs_wind_speed.svg"), &campaign, &laws).map_err(rt)?;
+    direction_figure(&fig("peak_error_vs_wind_direction.svg"), &campaign, &laws).map_err(rt)?;
+    effort_figure(&fig("effort_vs_peak_error.svg"), &campaign, &laws).map_err(rt)?;
+    for f in [
+        "peak_error_cdf.svg",
+        "violation_vs_wind_speed.svg",
+        "peak_error_vs_wind_direction.svg",
+        "effort_vs_peak_error.svg",
+    ] {
+        figures.push(fig(f));
+    }
+
+    let mut md = String::new();
+    let _ = writeln!(md, "# Campaign report: {}\n", campaign.name);
+    if !campaign.description.is_empty() {
+        let _ = writeln!(md, "{}\n", campaign.description);
+    }
+    let n = laws.first().map(|l| l.len()).unwrap_or(0);
+    let _ = writeln!(
+        md,
+        "Result `{}`: {n} trials × {} laws, seed {}, dt {} s, band ±{} m. Intervals are 95 %: order statistics for percentiles, Clopper–Pearson for violation rates; the Wilks bound is one-sided 95 % coverage at 95 % confidence.\n",
+        dir.display(),
+        laws.len(),
+        campaign.seed,
+        campaign.sim.dt_s(),
+        campaign.sim.band_m()
+    );
+    md.push_str("## Summary\n\n");
+    md.push_str(&md_table(&s));
+    for note in &s.notes {
+        let _ = writeln!(md, "\n*Note: {note}.*");
+    }
+    md.push_str("\n<details><summary>Plain-text tables (as printed by `crosswind summarize`)</summary>\n\n```text\n");
+    md.push_str(&format_tables(&s));
+    md.push_str("```\n\n</details>\n\n## Figures\n\n");
+    md.push_str("![CDF of peak error](peak_error_cdf.svg)\n\n");
+    md.push_str("![Band-violation probability against wind speed](violation_vs_wind_speed.svg)\n\n");
+    md.push_str("![Peak error against wind direction](peak_error_vs_wind_direction.svg)\n\n");
+    let _ = writeln!(
+        md,
+        "![Effort against peak error](effort_vs_peak_error.svg)\n\nScatter figures show at most the first {SCATTER_POINTS} trials of each law.\n"
+    );
+    md.push_str("## Worst trial of each law\n\n");
+    for (law, trial, peak) in worst_trials(&laws) {
+        let k = campaign.laws.iter().position(|l| l.label == law).expect("law of the campaign");
+        let mut series = TimeSeries::new(1);
+        let metrics = replay_law(&campaign, trial, k, &mut series);
+        let r = LawReplay { law: law.clone(), metrics, table: metrics, series };
+        let stem = format!("worst-{law}-trial-{trial}");
+        let title = format!("{law}: worst trial {trial}");
+        let files = replay::draw_figures(&out, &stem, &title, &campaign, std::slice::from_ref(&r)).map_err(rt)?;
+        let _ = writeln!(
+            md,
+            "### {law}: trial {trial} (peak |d| = {peak:.3} m; `crosswind replay {} --trial {trial} --law {law}`)\n",
+            dir.display()
+        );
+        for f in files.iter().take(2) {
+            let fname = f.file_name().unwrap().to_string_lossy();
+            let _ = writeln!(md, "![{fname}]({fname})\n");
+        }
+        // The command figure is written too; link it rather than embed.
+        if let Some(f) = files.get(2) {
+            let fname = f.file_name().unwrap().to_string_lossy();
+            let _ = writeln!(md, "[command]({fname})\n");
+        }
+        figures.extend(files);
+    }
+    let markdown = out.join("README.md");
+    std::fs::write(&markdown, md).with_context(|| format!("writing {}", markdown.display())).map_err(rt)?;
+    Ok(ReportFiles { markdown, figures })
+}

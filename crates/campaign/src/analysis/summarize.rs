@@ -1,0 +1,456 @@
+//! `crosswind summarize DIR`: per-law (and per-bin) statistics of peak
+//! error, band violations and effort, with distribution-free intervals
+//! (statistics.md §1–3), and paired comparisons of the laws (§5).
+
+use super::{LawRows, input_columns, load, schema, trials_path};
+use crate::error::{CliError, InputError};
+use crate::runner::SUMMARY_FILE;
+use crate::stats::{clopper_pearson, mcnemar_exact, quantile_ci_ranks, quantile_linear, wilks_upper_order};
+use anyhow::Context;
+use polars::prelude::*;
+use serde::Serialize;
+use std::fs::File;
+use std::path::Path;
+
+/// Confidence of every interval here.
+pub const CONFIDENCE: f64 = 0.95;
+/// Coverage and confidence of the Wilks bound.
+pub const WILKS_GAMMA: f64 = 0.95;
+pub const WILKS_BETA: f64 = 0.95;
+
+/// `--by COLUMN:E0,E1,...`: bins [E0, E1), [E1, E2), …, the last one closed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BinSpec {
+    pub column: String,
+    pub edges: Vec<f64>,
+}
+
+impl BinSpec {
+    /// Parses `COLUMN:E0,E1,...` (at least two increasing, finite edges).
+    pub fn parse(text: &str) -> Result<Self, InputError> {
+        let bad = |m: String| InputError::Argument(format!("--by {text}: {m}"));
+        let (column, edges) = text
+            .split_once(':')
+            .ok_or_else(|| bad("expected COLUMN:EDGE,EDGE,... e.g. wind_speed_mps:0,5,10,15".into()))?;
+        let edges: Vec<f64> = edges
+            .split(',')
+            .map(|e| e.trim().parse::<f64>().map_err(|_| bad(format!("{e:?} is not a number"))))
+            .collect::<Result<_, _>>()?;
+        if edges.len() < 2 {
+            return Err(bad("give at least two bin edges".into()));
+        }
+        if edges.iter().any(|e| !e.is_finite()) || edges.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(bad("bin edges must be finite and strictly increasing".into()));
+        }
+        Ok(Self { column: column.trim().to_string(), edges })
+    }
+
+    /// The bin of `x`, if inside the edges.
+    pub fn bin(&self, x: f64) -> Option<usize> {
+        let n = self.edges.len() - 1;
+        if !(x >= self.edges[0] && x <= self.edges[n]) {
+            return None;
+        }
+        Some(self.edges.windows(2).position(|w| x < w[1]).unwrap_or(n - 1))
+    }
+}
+
+/// A value with its 95 % interval (None when n is too small for one).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    pub value: f64,
+    pub lo95: Option<f64>,
+    pub hi95: Option<f64>,
+}
+
+/// Statistics of one law over one group of trials.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupStats {
+    pub law: String,
+    /// The binned column, None for all trials.
+    pub by: Option<String>,
+    pub bin_lo: Option<f64>,
+    pub bin_hi: Option<f64>,
+    pub trials: u64,
+    pub peak_mean_m: f64,
+    pub peak_median_m: Estimate,
+    pub peak_p95_m: Estimate,
+    pub peak_p99_m: Estimate,
+    pub peak_max_m: f64,
+    /// One-sided 95/95 Wilks upper bound of peak error: the `wilks_order`-th
+    /// largest value (None with fewer than 59 trials).
+    pub wilks_95_95_m: Option<f64>,
+    pub wilks_order: Option<u64>,
+    pub violations: u64,
+    pub violation_rate: Estimate,
+    pub effort_u2_mean: f64,
+    pub effort_u2_p95: f64,
+    /// Mean over trials of the fraction of steps that saturated.
+    pub saturated_fraction_mean: f64,
+    pub diverged: u64,
+}
+
+/// Law A against law B on the same trials.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    pub law_a: String,
+    pub law_b: String,
+    pub pairs: u64,
+    /// Median and 95th percentile of peak_A − peak_B, m (negative: A better).
+    pub delta_peak_median_m: f64,
+    pub delta_peak_p95_m: f64,
+    /// Fraction of trials with a strictly smaller peak error for A.
+    pub a_better_fraction: f64,
+    pub ties: u64,
+    /// McNemar discordant counts: A violates and B does not (b), and the reverse (c).
+    pub a_only_violations: u64,
+    pub b_only_violations: u64,
+    pub mcnemar_p: f64,
+}
+
+/// The whole analysis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub confidence: f64,
+    pub groups: Vec<GroupStats>,
+    pub comparisons: Vec<Comparison>,
+    pub notes: Vec<String>,
+}
+
+fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = v.collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+fn percentile(sorted_v: &[f64], p: f64) -> Estimate {
+    let ci = quantile_ci_ranks(sorted_v.len() as u64, p, CONFIDENCE);
+    Estimate {
+        value: quantile_linear(sorted_v, p),
+        lo95: ci.map(|r| sorted_v[r.lower_rank as usize - 1]),
+        hi95: ci.map(|r| sorted_v[r.upper_rank as usize - 1]),
+    }
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in v {
+        s += x;
+        n += 1;
+    }
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+/// Statistics of `rows` restricted to the row indices `idx`.
+pub fn group_stats(rows: &LawRows, idx: &[usize]) -> GroupStats {
+    let peak = rows.col("peak_abs_error_m");
+    let effort = rows.col("effort_u2");
+    let sat = rows.col("saturated_fraction");
+    let n = idx.len() as u64;
+    let p = sorted(idx.iter().map(|&i| peak[i]));
+    let e = sorted(idx.iter().map(|&i| effort[i]));
+    let violations = idx.iter().filter(|&&i| rows.violated(i)).count() as u64;
+    let (lo, hi) = clopper_pearson(violations, n, 1.0 - CONFIDENCE);
+    let wilks_order = wilks_upper_order(n, WILKS_GAMMA, WILKS_BETA);
+    GroupStats {
+        law: rows.law.clone(),
+        by: None,
+        bin_lo: None,
+        bin_hi: None,
+        trials: n,
+        peak_mean_m: mean(p.iter().copied()),
+        peak_median_m: percentile(&p, 0.5),
+        peak_p95_m: percentile(&p, 0.95),
+        peak_p99_m: percentile(&p, 0.99),
+        peak_max_m: p.last().copied().unwrap_or(f64::NAN),
+        wilks_95_95_m: wilks_order.map(|m| p[p.len() - m as usize]),
+        wilks_order,
+        violations,
+        violation_rate: Estimate {
+            value: if n == 0 { f64::NAN } else { violations as f64 / n as f64 },
+            lo95: Some(lo),
+            hi95: Some(hi),
+        },
+        effort_u2_mean: mean(e.iter().copied()),
+        effort_u2_p95: quantile_linear(&e, 0.95),
+        saturated_fraction_mean: mean(idx.iter().map(|&i| sat[i])),
+        diverged: idx.iter().filter(|&&i| rows.diverged[i]).count() as u64,
+    }
+}
+
+/// Paired comparison of two laws on the trials both ran.
+pub fn compare(a: &LawRows, b: &LawRows) -> Comparison {
+    let pos: std::collections::HashMap<u64, usize> = b.trial.iter().enumerate().map(|(i, &t)| (t, i)).collect();
+    let (pa, pb) = (a.col("peak_abs_error_m"), b.col("peak_abs_error_m"));
+    let mut delta = Vec::with_capacity(a.len());
+    let (mut better, mut ties, mut b_only_a, mut c_only_b) = (0u64, 0u64, 0u64, 0u64);
+    for (i, t) in a.trial.iter().enumerate() {
+        let Some(&j) = pos.get(t) else { continue };
+        let d = pa[i] - pb[j];
+        delta.push(d);
+        if d < 0.0 {
+            better += 1;
+        } else if d == 0.0 {
+            ties += 1;
+        }
+        match (a.violated(i), b.violated(j)) {
+            (true, false) => b_only_a += 1,
+            (false, true) => c_only_b += 1,
+            _ => {}
+        }
+    }
+    delta.sort_by(f64::total_cmp);
+    let n = delta.len() as u64;
+    Comparison {
+        law_a: a.law.clone(),
+        law_b: b.law.clone(),
+        pairs: n,
+        delta_peak_median_m: quantile_linear(&delta, 0.5),
+        delta_peak_p95_m: quantile_linear(&delta, 0.95),
+        a_better_fraction: if n == 0 { f64::NAN } else { better as f64 / n as f64 },
+        ties,
+        a_only_violations: b_only_a,
+        b_only_violations: c_only_b,
+        mcnemar_p: mcnemar_exact(b_only_a, c_only_b),
+    }
+}
+
+/// The columns `summarize` needs.
+pub fn needed_columns(by: &[BinSpec]) -> Vec<String> {
+    let mut c: Vec<String> =
+        ["peak_abs_error_m", "time_outside_band_s", "effort_u2", "saturated_fraction"].map(String::from).to_vec();
+    c.extend(by.iter().map(|b| b.column.clone()));
+    c
+}
+
+/// Checks `--by` columns against the table's input columns.
+pub fn validate_bins(trials: &Path, by: &[BinSpec]) -> Result<(), CliError> {
+    let schema = schema(trials).map_err(CliError::Runtime)?;
+    let inputs = input_columns(&schema);
+    for b in by {
+        if !inputs.contains(&b.column) {
+            return Err(InputError::Argument(format!(
+                "--by {}: not an input column of {}; input columns: {}",
+                b.column,
+                trials.display(),
+                inputs.join(", ")
+            ))
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// Computes the whole summary of a result directory.
+pub fn summarize_dir(dir: &Path, by: &[BinSpec]) -> Result<(Summary, Vec<LawRows>), CliError> {
+    let trials = trials_path(dir)?;
+    validate_bins(&trials, by)?;
+    let laws = load(&trials, &needed_columns(by)).map_err(CliError::Runtime)?;
+    Ok((summarize_rows(&laws, by), laws))
+}
+
+/// The summary of loaded rows.
+pub fn summarize_rows(laws: &[LawRows], by: &[BinSpec]) -> Summary {
+    let mut groups = Vec::new();
+    let mut notes = Vec::new();
+    for rows in laws {
+        let all: Vec<usize> = (0..rows.len()).collect();
+        groups.push(group_stats(rows, &all));
+    }
+    for b in by {
+        for rows in laws {
+            let x = rows.col(&b.column);
+            let mut bins: Vec<Vec<usize>> = vec![Vec::new(); b.edges.len() - 1];
+            let mut outside = 0;
+            for (i, &v) in x.iter().enumerate() {
+                match b.bin(v) {
+                    Some(k) => bins[k].push(i),
+                    None => outside += 1,
+                }
+            }
+            if outside > 0 {
+                notes.push(format!(
+                    "{}: {outside} trials have {} outside [{}, {}] and are in no bin",
+                    rows.law,
+                    b.column,
+                    b.edges[0],
+                    b.edges[b.edges.len() - 1]
+                ));
+            }
+            for (k, idx) in bins.iter().enumerate() {
+                let mut g = group_stats(rows, idx);
+                g.by = Some(b.column.clone());
+                g.bin_lo = Some(b.edges[k]);
+                g.bin_hi = Some(b.edges[k + 1]);
+                groups.push(g);
+            }
+        }
+    }
+    let small: Vec<String> = groups
+        .iter()
+        .filter(|g| g.wilks_order.is_none())
+        .map(|g| format!("{}{}", g.law, bin_label(g).map(|l| format!(" [{l}]")).unwrap_or_default()))
+        .collect();
+    if !small.is_empty() {
+        notes.push(format!("Wilks 95/95 bound needs at least 59 trials; not available for: {}", small.join(", ")));
+    }
+    let mut comparisons = Vec::new();
+    for i in 0..laws.len() {
+        for j in i + 1..laws.len() {
+            comparisons.push(compare(&laws[i], &laws[j]));
+        }
+    }
+    Summary { confidence: CONFIDENCE, groups, comparisons, notes }
+}
+
+/// "wind_speed_mps ∈ [0, 5)" for a binned group.
+pub fn bin_label(g: &GroupStats) -> Option<String> {
+    let (c, lo, hi) = (g.by.as_ref()?, g.bin_lo?, g.bin_hi?);
+    Some(format!("{c} {lo}–{hi}"))
+}
+
+fn ci(e: &Estimate, digits: usize) -> String {
+    match (e.lo95, e.hi95) {
+        (Some(l), Some(h)) => format!("{:.*} [{:.*}, {:.*}]", digits, e.value, digits, l, digits, h),
+        _ => format!("{:.*} [n too small]", digits, e.value),
+    }
+}
+
+/// The summary as text tables (also embedded in `report`'s Markdown).
+pub fn format_tables(s: &Summary) -> String {
+    let mut out = String::new();
+    out.push_str(
+        "Peak cross-track error |d|, m (95 % order-statistic intervals; Wilks: one-sided 95/95 upper bound)\n",
+    );
+    out.push_str(&format!(
+        "{:<14} {:<26} {:>7} {:>8} {:>26} {:>26} {:>26} {:>8} {:>12}\n",
+        "law", "group", "trials", "mean", "median [95% CI]", "p95 [95% CI]", "p99 [95% CI]", "max", "Wilks 95/95"
+    ));
+    for g in &s.groups {
+        let wilks = match (g.wilks_95_95_m, g.wilks_order) {
+            (Some(v), Some(m)) => format!("{v:.3} (#{m})"),
+            _ => "n < 59".to_string(),
+        };
+        out.push_str(&format!(
+            "{:<14} {:<26} {:>7} {:>8.3} {:>26} {:>26} {:>26} {:>8.3} {:>12}\n",
+            g.law,
+            bin_label(g).unwrap_or_else(|| "all".into()),
+            g.trials,
+            g.peak_mean_m,
+            ci(&g.peak_median_m, 3),
+            ci(&g.peak_p95_m, 3),
+            ci(&g.peak_p99_m, 3),
+            g.peak_max_m,
+            wilks
+        ));
+    }
+    out.push_str("\nBand violations (Clopper–Pearson 95 %), effort ∫u² dt (m²/s³), saturation, divergence\n");
+    out.push_str(&format!(
+        "{:<14} {:<26} {:>7} {:>10} {:>26} {:>11} {:>11} {:>10} {:>8}\n",
+        "law", "group", "trials", "violations", "rate [95% CI]", "effort mean", "effort p95", "saturated", "diverged"
+    ));
+    for g in &s.groups {
+        let v = &g.violation_rate;
+        out.push_str(&format!(
+            "{:<14} {:<26} {:>7} {:>10} {:>26} {:>11.1} {:>11.1} {:>9.2}% {:>8}\n",
+            g.law,
+            bin_label(g).unwrap_or_else(|| "all".into()),
+            g.trials,
+            g.violations,
+            format!(
+                "{:.2}% [{:.2}, {:.2}]%",
+                100.0 * v.value,
+                100.0 * v.lo95.unwrap_or(f64::NAN),
+                100.0 * v.hi95.unwrap_or(f64::NAN)
+            ),
+            g.effort_u2_mean,
+            g.effort_u2_p95,
+            100.0 * g.saturated_fraction_mean,
+            g.diverged
+        ));
+    }
+    if !s.comparisons.is_empty() {
+        out.push_str(
+            "\nPaired comparisons on the same trials (Δ = peak_A − peak_B, m; McNemar exact test on violations)\n",
+        );
+        out.push_str(&format!(
+            "{:<22} {:>7} {:>10} {:>10} {:>10} {:>12} {:>12} {:>10}\n",
+            "A vs B", "pairs", "Δ median", "Δ p95", "A better", "A-only viol", "B-only viol", "McNemar p"
+        ));
+        for c in &s.comparisons {
+            out.push_str(&format!(
+                "{:<22} {:>7} {:>10.3} {:>10.3} {:>9.1}% {:>12} {:>12} {:>10.4}\n",
+                format!("{} vs {}", c.law_a, c.law_b),
+                c.pairs,
+                c.delta_peak_median_m,
+                c.delta_peak_p95_m,
+                100.0 * c.a_better_fraction,
+                c.a_only_violations,
+                c.b_only_violations,
+                c.mcnemar_p
+            ));
+        }
+    }
+    for n in &s.notes {
+        out.push_str(&format!("note: {n}\n"));
+    }
+    out
+}
+
+/// Writes the groups as `summary.parquet`: the columns of `crosswind run`'s
+/// summary (same names and meaning), then the bin and the new statistics.
+/// Written to a temporary file and renamed, so a failure leaves the old one.
+pub fn write_parquet(path: &Path, s: &Summary) -> anyhow::Result<()> {
+    let g = &s.groups;
+    let f = |h: &dyn Fn(&GroupStats) -> f64| g.iter().map(h).collect::<Vec<f64>>();
+    let o = |h: &dyn Fn(&GroupStats) -> Option<f64>| g.iter().map(h).collect::<Vec<Option<f64>>>();
+    let u = |h: &dyn Fn(&GroupStats) -> u64| g.iter().map(h).collect::<Vec<u64>>();
+    let mut df = DataFrame::new(
+        g.len(),
+        vec![
+            Column::new("law".into(), g.iter().map(|r| r.law.clone()).collect::<Vec<_>>()),
+            Column::new("trials".into(), u(&|r| r.trials)),
+            Column::new("peak_mean_m".into(), f(&|r| r.peak_mean_m)),
+            Column::new("peak_median_m".into(), f(&|r| r.peak_median_m.value)),
+            Column::new("peak_p95_m".into(), f(&|r| r.peak_p95_m.value)),
+            Column::new("peak_p99_m".into(), f(&|r| r.peak_p99_m.value)),
+            Column::new("peak_max_m".into(), f(&|r| r.peak_max_m)),
+            Column::new("violations".into(), u(&|r| r.violations)),
+            Column::new("violation_rate".into(), f(&|r| r.violation_rate.value)),
+            Column::new("violation_rate_lo95".into(), f(&|r| r.violation_rate.lo95.unwrap_or(f64::NAN))),
+            Column::new("violation_rate_hi95".into(), f(&|r| r.violation_rate.hi95.unwrap_or(f64::NAN))),
+            Column::new("effort_u2_mean".into(), f(&|r| r.effort_u2_mean)),
+            Column::new("diverged".into(), u(&|r| r.diverged)),
+            Column::new("by".into(), g.iter().map(|r| r.by.clone()).collect::<Vec<Option<String>>>()),
+            Column::new("bin_lo".into(), o(&|r| r.bin_lo)),
+            Column::new("bin_hi".into(), o(&|r| r.bin_hi)),
+            Column::new("peak_median_lo95_m".into(), o(&|r| r.peak_median_m.lo95)),
+            Column::new("peak_median_hi95_m".into(), o(&|r| r.peak_median_m.hi95)),
+            Column::new("peak_p95_lo95_m".into(), o(&|r| r.peak_p95_m.lo95)),
+            Column::new("peak_p95_hi95_m".into(), o(&|r| r.peak_p95_m.hi95)),
+            Column::new("peak_p99_lo95_m".into(), o(&|r| r.peak_p99_m.lo95)),
+            Column::new("peak_p99_hi95_m".into(), o(&|r| r.peak_p99_m.hi95)),
+            Column::new("wilks_95_95_m".into(), o(&|r| r.wilks_95_95_m)),
+            Column::new("wilks_order".into(), g.iter().map(|r| r.wilks_order).collect::<Vec<Option<u64>>>()),
+            Column::new("effort_u2_p95".into(), f(&|r| r.effort_u2_p95)),
+            Column::new("saturated_fraction_mean".into(), f(&|r| r.saturated_fraction_mean)),
+        ],
+    )?;
+    let tmp = path.with_extension("parquet.tmp");
+    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    ParquetWriter::new(file).finish(&mut df)?;
+    std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))?;
+    Ok(())
+}
+
+/// `crosswind summarize`: prints the tables, replaces `DIR/summary.parquet`,
+/// writes JSON when asked.
+pub fn run(dir: &Path, by: &[BinSpec], json: Option<&Path>) -> Result<Summary, CliError> {
+    let (s, _) = summarize_dir(dir, by)?;
+    let text = serde_json::to_string_pretty(&s).map_err(|e| CliError::Runtime(e.into()))?;
+    write_parquet(&dir.join(SUMMARY_FILE), &s).map_err(CliError::Runtime)?;
+    if let Some(j) = json {
+        std::fs::write(j, text).with_context(|| format!("writing {}", j.display())).map_err(CliError::Runtime)?;
+    }
+    Ok(s)
+}

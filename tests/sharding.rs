@@ -1,0 +1,198 @@
+//! End-to-end: shards, merge and resume give exactly the single-process table.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// 5000 short trials: more than one 4096-trial wave, so row groups are re-cut.
+const CAMPAIGN: &str = r#"
+name = "shards"
+seed = 99
+trials = 5000
+duration_s = 2.0
+dt_s = 0.01
+band_m = 4.0
+
+[vehicle]
+airspeed_mps = 25.0
+min_turn_radius_m = 75.0
+
+[path]
+type = "line"
+angle_deg = 30.0
+
+[[law]]
+law = "aogl"
+
+[[law]]
+law = "nlgl"
+
+[sample]
+wind_fraction = { dist = "uniform", min = 0.0, max = 0.5 }
+wind_direction_deg = { dist = "circle" }
+offset_cross_m = { dist = "uniform", min = -3.0, max = 3.0 }
+"#;
+
+fn write_campaign(dir: &Path, text: &str) -> String {
+    let p = dir.join("c.toml");
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn run_shards(file: &str, out: &Path, n: u64) {
+    for k in 0..n {
+        run_ok(file, out, &["--shard", &format!("{k}/{n}")]);
+        assert!(out.join(format!("shard={k}/part.parquet")).exists());
+        assert!(out.join(format!("shard={k}/_part.json")).exists());
+    }
+}
+
+#[test]
+fn union_of_shards_equals_the_single_run() {
+    let tmp = TempDir::new("shards");
+    let file = write_campaign(tmp.path(), CAMPAIGN);
+    let single = tmp.path().join("single");
+    run_ok(&file, &single, &[]);
+    for n in [1u64, 3, 7] {
+        let out = tmp.path().join(format!("n{n}"));
+        run_shards(&file, &out, n);
+        let o = crosswind(&["merge", out.to_str().unwrap()]);
+        assert!(o.status.success(), "merge {n}: {}", stderr(&o));
+        assert_eq!(bytes(&single.join("trials.parquet")), bytes(&out.join("trials.parquet")), "N = {n}");
+        assert_eq!(bytes(&single.join("summary.parquet")), bytes(&out.join("summary.parquet")), "N = {n}");
+    }
+}
+
+#[test]
+fn shards_come_from_the_scheduler_environment() {
+    let tmp = TempDir::new("envshard");
+    let file = write_campaign(tmp.path(), &CAMPAIGN.replace("trials = 5000", "trials = 300"));
+    let out = tmp.path().join("out");
+    for k in 0..3 {
+        let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
+            .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress"])
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
+        .args(["run", &file, "--out", tmp.path().join("k8s").to_str().unwrap(), "--no-progress", "--shards", "2"])
+        .env("JOB_COMPLETION_INDEX", "1")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(tmp.path().join("k8s/shard=1/part.parquet").exists());
+    let o = crosswind(&["merge", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let single = tmp.path().join("single");
+    run_ok(&file, &single, &[]);
+    assert_eq!(bytes(&single.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+}
+
+#[test]
+fn merge_refuses_missing_foreign_and_truncated_shards() {
+    let tmp = TempDir::new("mergebad");
+    let small = CAMPAIGN.replace("trials = 5000", "trials = 200");
+    let file = write_campaign(tmp.path(), &small);
+    let out = tmp.path().join("out");
+    // Missing: only shards 0 and 2 of 3.
+    run_ok(&file, &out, &["--shard", "0/3"]);
+    run_ok(&file, &out, &["--shard", "2/3"]);
+    let o = crosswind(&["merge", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("shard 1 of 3") && stderr(&o).contains("missing"), "{}", stderr(&o));
+    assert!(!out.join("trials.parquet").exists());
+    run_ok(&file, &out, &["--shard", "1/3"]);
+
+    // Truncated: cut a shard's file short.
+    let part = out.join("shard=1/part.parquet");
+    let good = bytes(&part);
+    std::fs::write(&part, &good[..good.len() / 2]).unwrap();
+    let o = crosswind(&["merge", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("shard 1 of 3") && stderr(&o).contains("checksum"), "{}", stderr(&o));
+    std::fs::write(&part, &good).unwrap();
+
+    // Foreign: a shard of another campaign (another seed) in its place.
+    let other_dir = tmp.path().join("other");
+    std::fs::create_dir_all(&other_dir).unwrap();
+    let other = write_campaign(&other_dir, &small.replace("seed = 99", "seed = 100"));
+    let other_out = tmp.path().join("other-out");
+    run_ok(&other, &other_out, &["--shard", "1/3"]);
+    std::fs::remove_dir_all(out.join("shard=1")).unwrap();
+    std::fs::rename(other_out.join("shard=1"), out.join("shard=1")).unwrap();
+    let o = crosswind(&["merge", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another campaign"), "{}", stderr(&o));
+
+    // And a shard run into a folder of another campaign is refused up front.
+    let o = crosswind(&["run", &other, "--out", out.to_str().unwrap(), "--shard", "0/3", "--no-progress"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// Starts a run, kills it once `waves` parts are saved, returns the partial folder.
+fn kill_after_parts(file: &str, out: &Path, waves: usize, signal: &str) -> std::process::Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crosswind"))
+        .args(["run", file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", "1"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let parts = out.with_file_name(format!(".{}.partial/parts", out.file_name().unwrap().to_string_lossy()));
+    let t0 = Instant::now();
+    loop {
+        let n = std::fs::read_dir(&parts)
+            .map(|d| d.filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with("_wave")).count())
+            .unwrap_or(0);
+        if n >= waves {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(120), "no part appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+    let _ = child.wait();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn resume_after_a_kill_equals_an_uninterrupted_run() {
+    let tmp = TempDir::new("resume");
+    // Three waves of 4096 trials; killed after the first is saved.
+    let file = write_campaign(tmp.path(), &CAMPAIGN.replace("trials = 5000", "trials = 10000"));
+    let full = tmp.path().join("full");
+    run_ok(&file, &full, &[]);
+    let out = tmp.path().join("out");
+    kill_after_parts(&file, &out, 1, "-KILL");
+    assert!(!out.exists(), "a killed run must not look complete");
+    let o = run_ok(&file, &out, &["--resume"]);
+    assert!(stderr(&o).contains("resumed"), "{}", stderr(&o));
+    assert_eq!(bytes(&full.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+    assert_eq!(bytes(&full.join("summary.parquet")), bytes(&out.join("summary.parquet")));
+    // No partial folder remains.
+    assert!(!tmp.path().join(".out.partial").exists());
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
+    let tmp = TempDir::new("sigint");
+    let file = write_campaign(tmp.path(), &CAMPAIGN.replace("trials = 5000", "trials = 20000"));
+    let out = tmp.path().join("out");
+    let o = kill_after_parts(&file, &out, 1, "-INT");
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
+    assert!(!out.exists());
+    run_ok(&file, &out, &["--resume"]);
+    let full = tmp.path().join("full");
+    run_ok(&file, &full, &[]);
+    assert_eq!(bytes(&full.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+}
