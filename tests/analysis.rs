@@ -220,17 +220,27 @@ fn report_writes_markdown_and_labelled_svgs() {
             assert!(svg.contains(law) || svg.contains(&law.to_uppercase()), "{f} lacks the legend entry {law}");
         }
     }
-    // One worst trial per law, its trajectory and error embedded.
+    // Each law's worst trial replayed (laws sharing a worst trial share its
+    // figures), trajectory and error embedded, every law in some legend.
     let worst: Vec<String> = std::fs::read_dir(&rep)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with("worst-") && n.ends_with("-trajectory.svg"))
         .collect();
-    assert_eq!(worst.len(), 3, "{worst:?}");
+    assert!((1..=3).contains(&worst.len()), "{worst:?}");
+    assert_eq!(md.matches("### Trial ").count(), worst.len(), "{md}");
+    let mut legends = String::new();
     for w in &worst {
         assert!(md.contains(w.as_str()), "{w} not embedded");
+        assert!(md.contains(&w.replace("-trajectory", "-error")), "{w}: error figure not embedded");
         let svg = std::fs::read_to_string(rep.join(w)).unwrap();
         assert_well_formed_xml(&svg, w);
         assert!(svg.contains("desired path"));
+        legends.push_str(&svg);
     }
+    for law in ["aogl", "nlgl", "lqr"] {
+        // plotters writes each label on a line of its own inside <text>.
+        assert!(legends.contains(&format!("\n{law}\n")), "no worst-trial figure shows {law}");
+    }
+    assert!(md.contains("Conditions: mean wind"), "{md}");
 }

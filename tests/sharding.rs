@@ -196,3 +196,114 @@ fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
     run_ok(&file, &full, &[]);
     assert_eq!(bytes(&full.join("trials.parquet")), bytes(&out.join("trials.parquet")));
 }
+
+/// Every file of a folder (not recursive), by name.
+fn files_of(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .filter(|e| e.file_type().unwrap().is_file())
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), bytes(&e.path())))
+        .collect()
+}
+
+/// `summarize`, `check`, `replay` and `report` on `run --shard K/3` output,
+/// without a merge, give what they give on the single run; a missing shard
+/// is refused by each of them.
+#[test]
+fn analysis_commands_read_an_unmerged_sharded_directory() {
+    use crosswind_campaign::analysis::{TrialsTable, load};
+    let tmp = TempDir::new("sharded-analysis");
+    let (single, sharded) = (tmp.path().join("single"), tmp.path().join("sharded"));
+    let (s1, ss) = (single.to_str().unwrap(), sharded.to_str().unwrap());
+    let campaign = "campaigns/ci-smoke.toml";
+    run_ok(campaign, &single, &["--trials", "120"]);
+    for k in 0..3 {
+        run_ok(campaign, &sharded, &["--trials", "120", "--shard", &format!("{k}/3")]);
+    }
+    assert!(!sharded.join("trials.parquet").exists());
+
+    // The shards read as one table in trial order (0..120 for every law; no
+    // `shard` column from the `shard=K` folder names).
+    let table = TrialsTable::open(&sharded).unwrap();
+    assert_eq!(table.files.len(), 3);
+    let laws = load(&table, &[]).unwrap();
+    assert_eq!(laws.len(), 3);
+    for l in &laws {
+        assert_eq!(l.trial, (0..120).collect::<Vec<u64>>(), "{}", l.law);
+    }
+    let schema = crosswind_campaign::analysis::schema(&table).unwrap();
+    assert!(schema.iter().all(|(n, _)| n != "shard"), "{schema:?}");
+
+    // summarize: the same JSON, the same tables, the same summary.parquet.
+    let summarize = |dir: &str, json: &Path| {
+        let o = crosswind(&["summarize", dir, "--by", "wind_speed_mps:0,5,10", "--json", json.to_str().unwrap()]);
+        assert!(o.status.success(), "summarize {dir}: {}", stderr(&o));
+        (stdout(&o), std::fs::read_to_string(json).unwrap())
+    };
+    let (text_1, json_1) = summarize(s1, &tmp.path().join("s1.json"));
+    let (text_s, json_s) = summarize(ss, &tmp.path().join("ss.json"));
+    assert_eq!(json_1, json_s);
+    assert_eq!(text_1, text_s);
+    assert_eq!(bytes(&single.join("summary.parquet")), bytes(&sharded.join("summary.parquet")));
+
+    // check: the same gate lines and exit status.
+    let check = |dir: &str| {
+        let o = crosswind(&["check", dir, "--thresholds", "campaigns/ci-smoke.thresholds.toml"]);
+        (o.status.code(), stdout(&o))
+    };
+    let (c1, cs) = (check(s1), check(ss));
+    assert!(cs.1.contains("gates passed"), "{}", cs.1);
+    assert_eq!(c1, cs);
+
+    // replay: trials of the first and last shards, identical to their rows.
+    for trial in ["5", "97"] {
+        let replay = |dir: &str| {
+            let o = crosswind(&["replay", dir, "--trial", trial]);
+            assert!(o.status.success(), "replay {dir} --trial {trial}: {}", stderr(&o));
+            stdout(&o).lines().filter(|l| !l.starts_with("wrote ")).map(String::from).collect::<Vec<_>>()
+        };
+        let lines = replay(ss);
+        assert_eq!(lines.len(), 3, "{lines:?}");
+        assert!(lines.iter().all(|l| l.contains("identical to the table row")), "{lines:?}");
+        assert_eq!(replay(s1), lines);
+    }
+    let o = crosswind(&["replay", ss, "--trial", "120"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+
+    // report: the same Markdown (but for the folder named) and figures.
+    let report = |dir: &str, out: &Path| {
+        let o = crosswind(&["report", dir, "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "report {dir}: {}", stderr(&o));
+        let mut files = files_of(out);
+        let md = String::from_utf8(files.remove("README.md").unwrap()).unwrap().replace(dir, "DIR");
+        (md, files)
+    };
+    let (md_1, figures_1) = report(s1, &tmp.path().join("rep1"));
+    let (md_s, figures_s) = report(ss, &tmp.path().join("reps"));
+    assert_eq!(md_1, md_s);
+    // Four summary figures and at least one worst-trial set of three.
+    assert!(figures_s.len() >= 4 + 3, "{:?}", figures_s.keys());
+    assert_eq!(figures_1, figures_s);
+
+    // A sharded directory analysed in place still merges to the single run.
+    let o = crosswind(&["merge", ss]);
+    assert!(o.status.success(), "merge: {}", stderr(&o));
+    assert_eq!(bytes(&single.join("trials.parquet")), bytes(&sharded.join("trials.parquet")));
+    std::fs::remove_file(sharded.join("trials.parquet")).unwrap();
+
+    // A missing shard: every analysis command refuses, naming it (exit 2).
+    std::fs::remove_file(sharded.join("shard=1/part.parquet")).unwrap();
+    for args in [
+        vec!["summarize", ss],
+        vec!["check", ss, "--thresholds", "campaigns/ci-smoke.thresholds.toml"],
+        vec!["replay", ss, "--trial", "5"],
+        vec!["report", ss, "--out", tmp.path().join("rep-bad").to_str().unwrap()],
+    ] {
+        let o = crosswind(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("shard 1 of 3") && e.contains("shard=1") && e.contains("missing"), "{args:?}: {e}");
+    }
+    assert!(!tmp.path().join("rep-bad").exists());
+}

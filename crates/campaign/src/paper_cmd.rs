@@ -227,7 +227,7 @@ fn comparison_figure(dir: &Path, rows: &[PaperRow]) -> Result<String> {
         "crosswind's maximum |d| [m]",
     );
     chart.size = (700, 620);
-    chart.legend_upper_left = true;
+    chart.legend = plot::Legend::UpperLeft;
     let top = rows.iter().map(|r| r.paper_max_error_m.max(r.max_error_m)).fold(0.0, f64::max) * 1.05;
     for (label, k) in [("equal", 1.0), ("±5 %", 1.05), ("", 0.95)] {
         let mut line = Series::new(label, vec![(0.0, 0.0), (top, k * top)], GREY);

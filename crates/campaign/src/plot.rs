@@ -5,8 +5,10 @@ use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Colours of the paper's figures: AOGL blue, NLGL red; then a palette.
-pub const PALETTE: [RGBColor; 8] = [
+/// Colours of the paper's figures: AOGL blue, NLGL red; then a palette
+/// (Tableau 10 without its grey, which marks the desired path, plus black),
+/// so that the nine laws of the all-laws campaigns get distinct colours.
+pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -15,6 +17,8 @@ pub const PALETTE: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 0),
 ];
 pub const GREY: RGBColor = RGBColor(150, 150, 150);
 
@@ -31,11 +35,25 @@ pub struct Series {
     pub error_bars: Vec<(f64, f64, f64)>,
     /// Radius of scatter points, pixels.
     pub point_size: u32,
+    /// Draw the line dashed (a second statistic of the same law).
+    pub dashed: bool,
+    /// Mark each point with a small circle as well (binned statistics).
+    pub markers: bool,
 }
 
 impl Series {
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Self { label: label.into(), points, color, width: 2, scatter: false, error_bars: vec![], point_size: 4 }
+        Self {
+            label: label.into(),
+            points,
+            color,
+            width: 2,
+            scatter: false,
+            error_bars: vec![],
+            point_size: 4,
+            dashed: false,
+            markers: false,
+        }
     }
 }
 
@@ -49,8 +67,17 @@ pub struct Chart<'a> {
     /// Equal scale on both axes (trajectories).
     pub equal_aspect: bool,
     pub size: (u32, u32),
-    /// Where the legend goes (upper right unless a series would hide under it).
-    pub legend_upper_left: bool,
+    /// Where the legend goes: the corner the data leave empty.
+    pub legend: Legend,
+}
+
+/// Corner of the legend box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    #[default]
+    UpperRight,
+    UpperLeft,
+    LowerRight,
 }
 
 impl<'a> Chart<'a> {
@@ -62,7 +89,7 @@ impl<'a> Chart<'a> {
             series: vec![],
             equal_aspect: false,
             size: (900, 520),
-            legend_upper_left: false,
+            legend: Legend::UpperRight,
         }
     }
 }
@@ -133,24 +160,36 @@ pub fn draw(path: &Path, chart: &Chart<'_>) -> Result<()> {
             )
             .map_err(|x| e(&x))?;
         }
+        if s.markers {
+            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(|x| e(&x))?;
+        }
         let anno = if s.scatter {
             let r = s.point_size;
-            c.draw_series(s.points.iter().map(|&p| Circle::new(p, r, color.filled()))).map_err(|x| e(&x))?
+            c.draw_series(s.points.iter().map(|&p| Circle::new(p, r, color.mix(0.6).filled()))).map_err(|x| e(&x))?
+        } else if s.dashed {
+            c.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style)).map_err(|x| e(&x))?
         } else {
             c.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(|x| e(&x))?
         };
         if !s.label.is_empty() {
-            anno.label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
+            let dashed = s.dashed;
+            anno.label(s.label.clone()).legend(move |(x, y)| {
+                let stroke = color.stroke_width(3);
+                // Two strokes: with a gap they read as dashed, joined as solid.
+                let gap = if dashed { 6 } else { 0 };
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (8, 0)], stroke)
+                    + PathElement::new(vec![(8 + gap, 0), (22, 0)], stroke)
+            });
         }
     }
     c.configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .position(if chart.legend_upper_left {
-            SeriesLabelPosition::UpperLeft
-        } else {
-            SeriesLabelPosition::UpperRight
+        .position(match chart.legend {
+            Legend::UpperRight => SeriesLabelPosition::UpperRight,
+            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Legend::LowerRight => SeriesLabelPosition::LowerRight,
         })
         .label_font(("sans-serif", 15))
         .draw()

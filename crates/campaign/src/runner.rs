@@ -370,10 +370,27 @@ pub struct MergeReport {
     pub summary: Vec<LawSummary>,
 }
 
+/// A sharded result whose every shard has been checked: see [`verify_shards`].
+#[derive(Debug, Clone)]
+pub struct VerifiedShards {
+    /// The campaign of `_campaign.toml`, with the trial count of `_run.json`.
+    pub campaign: Campaign,
+    /// The text of `_campaign.toml` (written as `campaign.toml` by a merge).
+    pub text: String,
+    /// Every shard's part, in shard order 0..N-1 — which is trial order,
+    /// since shard K holds the K-th contiguous block of trials.
+    pub parts: Vec<PartSource>,
+}
+
 /// Checks that every shard of a sharded result is present, complete and of
-/// the same campaign, and writes `trials.parquet`, `summary.parquet` and
-/// `campaign.toml` beside them (atomically).
-pub fn merge(dir: &Path) -> Result<MergeReport, CliError> {
+/// the same campaign: `_campaign.toml` must match the hash in `_run.json`,
+/// shards 0..N-1 (N from the first shard's manifest) must all be there with
+/// the trial range, row count and checksum their manifests claim, and no
+/// `shard=K` folder may lie outside N. Any problem is an input error (exit
+/// status 2) naming the shard. `crosswind merge` and the analysis commands
+/// (which read an unmerged sharded directory directly) both go through here,
+/// so they accept and refuse exactly the same directories.
+pub fn verify_shards(dir: &Path) -> Result<VerifiedShards, CliError> {
     let bad = |msg: String| CliError::Input(InputError::Argument(msg));
     let campaign_path = dir.join(SHARDED_CAMPAIGN_FILE);
     let text = std::fs::read_to_string(&campaign_path)
@@ -421,6 +438,14 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CliError> {
     if let Some((k, p)) = found.iter().find(|(k, _)| *k >= count) {
         return Err(bad(format!("{}: shard {k} is outside the shard count {count}", p.display())));
     }
+    Ok(VerifiedShards { campaign, text, parts: sources })
+}
+
+/// Checks a sharded result ([`verify_shards`]) and writes `trials.parquet`,
+/// `summary.parquet` and `campaign.toml` beside the shards (atomically).
+pub fn merge(dir: &Path) -> Result<MergeReport, CliError> {
+    let VerifiedShards { campaign, text, parts: sources } = verify_shards(dir)?;
+    let count = sources.len() as u64;
     let rows = write_merged(&campaign, &sources, 0..campaign.trials, &dir.join(TRIALS_FILE)).map_err(io)?;
     let law_order: Vec<String> = campaign.laws.iter().map(|l| l.label.clone()).collect();
     let summary = summary::summarize(&dir.join(TRIALS_FILE), &law_order).map_err(io)?;

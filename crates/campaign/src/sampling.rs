@@ -12,8 +12,8 @@
 use crate::spec::{Campaign, DirectionReference, InputModel, TurbulenceIntensity, WindScheduleModel};
 use crosswind_core::{PathGeometry, Vec2};
 use crosswind_sim::{
-    DrydenParams, DrydenTurbulence, GaussianSource, InitialState, MeanWind, OneMinusCosineGust, Severity, TrialWind,
-    WindEstimateError,
+    DrydenParams, DrydenTurbulence, GaussianSource, InitialState, MeanWind, NavigationNoise, NavigationNoiseParams,
+    OneMinusCosineGust, Severity, TrialWind, WindEstimateError,
 };
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -22,6 +22,9 @@ use rand_distr::{Distribution, StandardNormal};
 /// Purposes of the turbulence noise streams (one per component).
 pub const TURB_U: &str = "turb_u";
 pub const TURB_V: &str = "turb_v";
+/// Purposes of the navigation-error noise streams.
+pub const NAV_POSITION: &str = "nav_position";
+pub const NAV_VELOCITY: &str = "nav_velocity";
 
 /// A trial's ChaCha stream as the white noise of a sim model.
 ///
@@ -59,6 +62,8 @@ impl GaussianSource for ChaChaGaussian {
 
 /// The trial's wind field type.
 pub type CampaignWind = TrialWind<ChaChaGaussian>;
+/// The navigation errors of a campaign trial (`None` = perfect).
+pub type CampaignNavigation = Option<NavigationNoise<ChaChaGaussian>>;
 
 /// SplitMix64 finaliser (Steele, Lea & Flood 2014): a fixed, portable mixer.
 pub fn splitmix64(mut z: u64) -> u64 {
@@ -125,6 +130,14 @@ pub struct EstimateDraw {
     pub lag_s: f64,
 }
 
+/// The sampled navigation-error statistics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavigationDraw {
+    pub position_sigma_m: f64,
+    pub velocity_sigma_mps: f64,
+    pub correlation_s: f64,
+}
+
 /// Everything random about one trial, in the units of `trials.parquet`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialInputs {
@@ -144,6 +157,7 @@ pub struct TrialInputs {
     pub wind_ramp: Option<RampDraw>,
     pub turbulence: Option<TurbulenceDraw>,
     pub wind_estimate: Option<EstimateDraw>,
+    pub navigation: Option<NavigationDraw>,
 }
 
 impl TrialInputs {
@@ -218,8 +232,14 @@ impl TrialInputs {
             direction_bias_deg: draw("wind_est_dir_bias", &e.direction_bias_deg),
             lag_s: draw("wind_est_lag", &e.lag_s),
         });
+        let navigation = m.navigation.as_ref().map(|n| NavigationDraw {
+            position_sigma_m: draw("nav_position_sigma", &n.position_sigma_m),
+            velocity_sigma_mps: draw("nav_velocity_sigma", &n.velocity_sigma_mps),
+            correlation_s: draw("nav_correlation", &n.correlation_s),
+        });
         TrialInputs {
             trial,
+            navigation,
             wind_segments,
             wind_ramp,
             turbulence,
@@ -281,6 +301,26 @@ impl TrialInputs {
         let estimate =
             self.wind_estimate.map(|e| WindEstimateError::new(e.scale, e.direction_bias_deg.to_radians(), e.lag_s, dt));
         TrialWind::new(mean, gusts, turbulence, estimate)
+    }
+
+    /// The trial's navigation errors (`None`: the laws read the truth). Like
+    /// the wind, one instance is reset for every law, and its noise comes from
+    /// the trial's `nav_position` and `nav_velocity` streams.
+    pub fn navigation_model(&self, campaign: &Campaign) -> CampaignNavigation {
+        self.navigation.map(|n| {
+            let params = NavigationNoiseParams {
+                position_sigma_m: n.position_sigma_m,
+                velocity_sigma_mps: n.velocity_sigma_mps,
+                correlation_time_s: n.correlation_s,
+            };
+            NavigationNoise::new(
+                params,
+                campaign.sim.dt_s(),
+                ChaChaGaussian::new(campaign.seed, self.trial, NAV_POSITION),
+                ChaChaGaussian::new(campaign.seed, self.trial, NAV_VELOCITY),
+            )
+            .expect("validated navigation parameters")
+        })
     }
 
     /// Start state: the path point at along-track `offset_along_m`, moved

@@ -1,9 +1,9 @@
 //! One trial: draw its inputs once, fly every law through the same conditions.
 
-use crate::sampling::{CampaignWind, TrialInputs};
+use crate::sampling::{CampaignNavigation, CampaignWind, TrialInputs};
 use crate::spec::Campaign;
 use crosswind_core::GuidanceLaw;
-use crosswind_sim::{NoRecord, Observer, TrialMetrics, simulate, simulate_lanes};
+use crosswind_sim::{NoRecord, Observer, TrialMetrics, simulate_lanes_with_navigation, simulate_with_navigation};
 
 /// The inputs of a trial and each law's metrics, in the campaign's law order.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,13 +16,23 @@ pub struct TrialResult {
 pub fn run_trial(campaign: &Campaign, trial: u64) -> TrialResult {
     let inputs = TrialInputs::draw(campaign, trial);
     let mut wind = inputs.wind_model(campaign);
+    let mut nav = inputs.navigation_model(campaign);
     let initial = inputs.initial_state(campaign);
     let metrics = campaign
         .laws
         .iter()
         .map(|entry| {
             let mut law = entry.prototype.clone();
-            simulate(&campaign.sim, campaign.vehicle, &campaign.path, &mut law, &mut wind, initial, &mut NoRecord)
+            simulate_with_navigation(
+                &campaign.sim,
+                campaign.vehicle,
+                &campaign.path,
+                &mut law,
+                &mut wind,
+                &mut nav,
+                initial,
+                &mut NoRecord,
+            )
         })
         .collect();
     TrialResult { inputs, metrics }
@@ -41,10 +51,19 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Vec<Trial
     let inputs: [TrialInputs; LANES] = std::array::from_fn(|i| TrialInputs::draw(campaign, first + i as u64));
     let initial = std::array::from_fn(|i| inputs[i].initial_state(campaign));
     let mut winds: [CampaignWind; LANES] = std::array::from_fn(|i| inputs[i].wind_model(campaign));
+    let mut navs: [CampaignNavigation; LANES] = std::array::from_fn(|i| inputs[i].navigation_model(campaign));
     let mut per_law = Vec::with_capacity(campaign.laws.len());
     for entry in &campaign.laws {
         let mut laws = std::array::from_fn(|_| entry.prototype.clone());
-        per_law.push(simulate_lanes(&campaign.sim, campaign.vehicle, &campaign.path, &mut laws, &mut winds, &initial));
+        per_law.push(simulate_lanes_with_navigation(
+            &campaign.sim,
+            campaign.vehicle,
+            &campaign.path,
+            &mut laws,
+            &mut winds,
+            &mut navs,
+            &initial,
+        ));
     }
     inputs
         .into_iter()
@@ -57,14 +76,16 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Vec<Trial
 pub fn replay_law<O: Observer>(campaign: &Campaign, trial: u64, law_index: usize, observer: &mut O) -> TrialMetrics {
     let inputs = TrialInputs::draw(campaign, trial);
     let mut wind = inputs.wind_model(campaign);
+    let mut nav = inputs.navigation_model(campaign);
     let mut law = campaign.laws[law_index].prototype.clone();
     law.reset();
-    simulate(
+    simulate_with_navigation(
         &campaign.sim,
         campaign.vehicle,
         &campaign.path,
         &mut law,
         &mut wind,
+        &mut nav,
         inputs.initial_state(campaign),
         observer,
     )
@@ -198,5 +219,84 @@ mod tests {
         let g: crosswind_core::Vec2 = w.gusts.iter().map(|g| g.velocity_mps(6.99)).fold(z, |a, b| a + b);
         let seg0 = crosswind_core::Vec2::from_polar(inp.wind_speed_mps, inp.wind_dir_deg.to_radians());
         assert!((w.wind_mps(6.99, z) - g - seg0).norm() < 1e-12);
+    }
+
+    fn smoke_text() -> String {
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/ci-smoke.toml"))
+            .unwrap()
+    }
+
+    #[test]
+    fn navigation_noise_reaches_the_laws_and_is_common_to_them() {
+        let base = smoke_text();
+        let noisy = Campaign::from_text(
+            &format!(
+                "{base}\n[navigation]\nposition_sigma_m = {{ dist = \"uniform\", min = 1.0, max = 3.0 }}\nvelocity_sigma_mps = 0.3\ncorrelation_s = 1.0\n"
+            ),
+            std::path::Path::new("n.toml"),
+        )
+        .unwrap();
+        let plain = Campaign::from_text(&base, std::path::Path::new("p.toml")).unwrap();
+        let (r, p) = (run_trial(&noisy, 6), run_trial(&plain, 6));
+        let n = r.inputs.navigation.unwrap();
+        assert!((1.0..=3.0).contains(&n.position_sigma_m) && n.velocity_sigma_mps == 0.3 && n.correlation_s == 1.0);
+        // The wind and start of the trial are unchanged; the flights are not.
+        assert_eq!(
+            (r.inputs.wind_speed_mps, r.inputs.offset_cross_m),
+            (p.inputs.wind_speed_mps, p.inputs.offset_cross_m)
+        );
+        for k in 0..3 {
+            assert_ne!(r.metrics[k], p.metrics[k], "law {k} did not see the noise");
+        }
+        // Lanes, single trials and replays agree with noise on (the errors are
+        // replayed for every law from the trial's nav streams).
+        let group = run_trial_group(&noisy, 4, LANES as u64);
+        assert_eq!(group[2], run_trial(&noisy, 6));
+        assert_eq!(replay_law(&noisy, 6, 2, &mut NoRecord), r.metrics[2]);
+        // Zero σ is perfect navigation, bit for bit.
+        let zero = Campaign::from_text(
+            &format!("{base}\n[navigation]\nposition_sigma_m = 0.0\nvelocity_sigma_mps = 0.0\n"),
+            std::path::Path::new("z.toml"),
+        )
+        .unwrap();
+        assert_eq!(run_trial(&zero, 6).metrics, p.metrics);
+        // Negative σ is refused with its key path.
+        let e = Campaign::from_text(
+            &format!("{base}\n[navigation]\nposition_sigma_m = {{ dist = \"normal\", mean = 0.0, std = 1.0 }}\n"),
+            std::path::Path::new("bad.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("navigation.position_sigma_m"), "{e}");
+    }
+
+    #[test]
+    fn airspeed_dynamics_follow_npfg_and_leave_constant_airspeed_laws_alone() {
+        // A 20–22 m/s headwind against a 25 m/s aircraft: NPFG asks for more
+        // airspeed to keep ground speed (laws.md §9), the plant follows.
+        let base = smoke_text()
+            .replace(
+                "wind_fraction = { dist = \"uniform\", min = 0.0, max = 0.4 }",
+                "wind_speed_mps = { dist = \"uniform\", min = 20.0, max = 22.0 }",
+            )
+            .replace("wind_direction_deg = { dist = \"circle\" }", "wind_direction_deg = 170.0")
+            .replace("law = \"lqr\"\nq22 = 5.0", "law = \"npfg\"");
+        assert!(base.contains("npfg") && base.contains("170.0"));
+        let dynamic = base.replace(
+            "min_turn_radius_m = 75.0",
+            "min_turn_radius_m = 75.0\nairspeed_dynamics = { time_constant_s = 1.0, min_mps = 18.0, max_mps = 32.0 }",
+        );
+        let c = |t: &str| Campaign::from_text(t, std::path::Path::new("a.toml")).unwrap();
+        let (fixed, dynamic) = (c(&base), c(&dynamic));
+        assert!(fixed.vehicle.airspeed_dynamics().is_none() && dynamic.vehicle.airspeed_dynamics().is_some());
+        for trial in [0, 1, 2] {
+            let (a, b) = (run_trial(&fixed, trial), run_trial(&dynamic, trial));
+            // AOGL and NLGL command no airspeed: the plant holds the nominal one exactly.
+            assert_eq!(a.metrics[..2], b.metrics[..2], "trial {trial}");
+            // NPFG's airspeed reference changes its flight.
+            assert_ne!(a.metrics[2], b.metrics[2], "trial {trial}");
+        }
+        let group = run_trial_group(&dynamic, 0, LANES as u64);
+        assert_eq!(group[1], run_trial(&dynamic, 1));
     }
 }

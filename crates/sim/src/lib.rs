@@ -7,6 +7,7 @@
 //! this crate only consumes what it is given.
 
 pub mod metrics;
+pub mod navigation;
 pub mod noise;
 pub mod paper;
 pub mod record;
@@ -15,9 +16,13 @@ pub mod vehicle;
 pub mod wind;
 
 pub use metrics::{TrialMetrics, TrialStatus};
+pub use navigation::{Navigation, NavigationNoise, NavigationNoiseParams, PerfectNavigation};
 pub use noise::GaussianSource;
 pub use record::{NoRecord, Observer, Sample, TimeSeries};
-pub use simulate::{InitialState, SimConfig, SimError, simulate, simulate_lanes};
+pub use simulate::{
+    InitialState, SimConfig, SimError, simulate, simulate_lanes, simulate_lanes_with_navigation,
+    simulate_with_navigation,
+};
 pub use vehicle::{Vehicle, VehicleParams, VehicleState};
 pub use wind::{
     ConstantWind, DrydenParams, DrydenTurbulence, GustShape, MeanWind, OneMinusCosineGust, Severity, SteadyWithGusts,

@@ -1,6 +1,7 @@
 //! The fixed-step simulation loop.
 
 use crate::metrics::{MetricsAccumulator, TrialMetrics};
+use crate::navigation::{Navigation, PerfectNavigation};
 use crate::record::{Observer, Sample};
 use crate::vehicle::{Vehicle, VehicleParams, VehicleState};
 use crate::wind::WindModel;
@@ -92,10 +93,20 @@ impl Lane {
 
     /// Step `k` (t = k·dt); does nothing once the lane has diverged.
     #[inline(always)]
-    fn step<L, W, O>(&mut self, k: u64, config: &SimConfig, path: &Path, law: &mut L, wind: &mut W, observer: &mut O)
-    where
+    #[allow(clippy::too_many_arguments)]
+    fn step<L, W, N, O>(
+        &mut self,
+        k: u64,
+        config: &SimConfig,
+        path: &Path,
+        law: &mut L,
+        wind: &mut W,
+        nav: &mut N,
+        observer: &mut O,
+    ) where
         L: GuidanceLaw + ?Sized,
         W: WindModel + ?Sized,
+        N: Navigation + ?Sized,
         O: Observer + ?Sized,
     {
         if self.diverged {
@@ -116,11 +127,16 @@ impl Lane {
             self.diverged = true;
             return;
         }
+        // The law reads the navigation solution; the metrics keep the truth.
+        let (p_nav, vg_nav, frame_nav) = match nav.measure(t, p, vg) {
+            None => (p, vg, frame),
+            Some((pm, vm)) => (pm, vm, path.locate(pm)),
+        };
         let input = GuidanceInput {
             path,
-            frame,
-            position_m: p,
-            ground_velocity_mps: vg,
+            frame: frame_nav,
+            position_m: p_nav,
+            ground_velocity_mps: vg_nav,
             heading: self.veh.state.heading,
             airspeed_mps: self.veh.state.airspeed_mps,
             wind_estimate_mps: wind.estimate_mps(t, w),
@@ -163,7 +179,8 @@ impl Lane {
 /// the divergence limit ends the trial with status `diverged`.
 ///
 /// Generic over law, wind and observer so that a campaign's loop is
-/// monomorphised and allocation-free.
+/// monomorphised and allocation-free. The law reads the true position and
+/// ground velocity (the paper's model); see [`simulate_with_navigation`].
 pub fn simulate<L, W, O>(
     config: &SimConfig,
     vehicle: VehicleParams,
@@ -178,11 +195,35 @@ where
     W: WindModel + ?Sized,
     O: Observer + ?Sized,
 {
+    simulate_with_navigation(config, vehicle, path, law, wind, &mut PerfectNavigation, initial, observer)
+}
+
+/// [`simulate`] with the law reading position and ground velocity from
+/// `nav` (reset at the start, like the wind, so every law of a trial sees
+/// the same navigation errors). Metrics use the truth.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_with_navigation<L, W, N, O>(
+    config: &SimConfig,
+    vehicle: VehicleParams,
+    path: &Path,
+    law: &mut L,
+    wind: &mut W,
+    nav: &mut N,
+    initial: InitialState,
+    observer: &mut O,
+) -> TrialMetrics
+where
+    L: GuidanceLaw + ?Sized,
+    W: WindModel + ?Sized,
+    N: Navigation + ?Sized,
+    O: Observer + ?Sized,
+{
     law.reset();
     wind.reset();
+    nav.reset();
     let mut lane = Lane::new(config, vehicle, initial);
     for k in 0..config.steps {
-        lane.step(k, config, path, law, wind, observer);
+        lane.step(k, config, path, law, wind, nav, observer);
         if lane.diverged {
             break;
         }
@@ -209,14 +250,35 @@ where
     L: GuidanceLaw,
     W: WindModel,
 {
+    let mut navs = [PerfectNavigation; N];
+    simulate_lanes_with_navigation(config, vehicle, path, laws, winds, &mut navs, initial)
+}
+
+/// [`simulate_lanes`] with per-lane navigation, bit-identical to N calls of
+/// [`simulate_with_navigation`].
+pub fn simulate_lanes_with_navigation<L, W, Nv, const N: usize>(
+    config: &SimConfig,
+    vehicle: VehicleParams,
+    path: &Path,
+    laws: &mut [L; N],
+    winds: &mut [W; N],
+    navs: &mut [Nv; N],
+    initial: &[InitialState; N],
+) -> [TrialMetrics; N]
+where
+    L: GuidanceLaw,
+    W: WindModel,
+    Nv: Navigation,
+{
     let mut lanes: [Lane; N] = std::array::from_fn(|i| Lane::new(config, vehicle, initial[i]));
     for i in 0..N {
         laws[i].reset();
         winds[i].reset();
+        navs[i].reset();
     }
     for k in 0..config.steps {
         for i in 0..N {
-            lanes[i].step(k, config, path, &mut laws[i], &mut winds[i], &mut crate::record::NoRecord);
+            lanes[i].step(k, config, path, &mut laws[i], &mut winds[i], &mut navs[i], &mut crate::record::NoRecord);
         }
         if lanes.iter().all(|l| l.diverged) {
             break;
@@ -502,5 +564,113 @@ mod tests {
             simulate(&cfg, VehicleParams::paper(), &path, &mut Nlgl::default(), &mut wind, init, &mut NoRecord);
         assert_eq!(lanes[0], single);
         assert_eq!(lanes[1], single);
+    }
+
+    /// Remembers what it was told: the navigation solution.
+    #[derive(Default)]
+    struct Spy {
+        inner: Nlgl,
+        seen: Vec<(Vec2, Vec2, f64)>,
+    }
+    impl GuidanceLaw for Spy {
+        fn name(&self) -> &'static str {
+            "spy"
+        }
+        fn command(&mut self, input: &GuidanceInput<'_>) -> f64 {
+            self.seen.push((input.position_m, input.ground_velocity_mps, input.frame.cross_track_m));
+            self.inner.command(input)
+        }
+        fn reset(&mut self) {
+            self.seen.clear();
+            self.inner.reset();
+        }
+    }
+
+    #[test]
+    fn the_law_reads_the_navigation_solution_and_the_metrics_the_truth() {
+        use crate::navigation::{NavigationNoise, NavigationNoiseParams};
+        use crate::noise::SplitMixGaussian;
+        let path = line();
+        let cfg = SimConfig::new(0.01, 40.0, 4.0).unwrap();
+        let init = InitialState { position_m: Vec2::new(0.0, 10.0), heading_rad: 0.2 };
+        let params = NavigationNoiseParams { position_sigma_m: 1.5, velocity_sigma_mps: 0.4, correlation_time_s: 0.0 };
+        let mut nav = NavigationNoise::new(params, 0.01, SplitMixGaussian::new(7), SplitMixGaussian::new(8)).unwrap();
+        let mut spy = Spy::default();
+        let mut rec = TimeSeries::new(1);
+        let mut wind = ConstantWind::towards(8.0, 2.0);
+        let m = simulate_with_navigation(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut spy,
+            &mut wind,
+            &mut nav,
+            init,
+            &mut rec,
+        );
+        assert_eq!(spy.seen.len(), rec.samples.len());
+        let n = spy.seen.len() as f64;
+        let (mut ep2, mut ev2, mut frame_ok) = (0.0, 0.0, true);
+        for ((p, vg, d), s) in spy.seen.iter().zip(&rec.samples) {
+            ep2 += (*p - s.position_m).norm_squared();
+            let truth_vg = Vec2::from_angle(s.heading_rad) * VehicleParams::paper().airspeed_mps() + s.wind_mps;
+            ev2 += (*vg - truth_vg).norm_squared();
+            // The law's frame is that of the measured position.
+            frame_ok &= (*d - path.locate(*p).cross_track_m).abs() < 1e-12;
+        }
+        // Two components of variance σ² each.
+        assert!(((ep2 / n / 2.0).sqrt() - 1.5).abs() < 0.05, "{}", (ep2 / n / 2.0).sqrt());
+        assert!(((ev2 / n / 2.0).sqrt() - 0.4).abs() < 0.02, "{}", (ev2 / n / 2.0).sqrt());
+        assert!(frame_ok);
+        // Metrics are of the true cross-track error recorded by the observer.
+        let peak = rec.samples.iter().map(|s| s.cross_track_m.abs()).fold(0.0, f64::max);
+        assert!((m.peak_abs_error_m - peak).abs() < 1e-12);
+
+        // Zero noise is the perfect-navigation run, bit for bit.
+        let zero = NavigationNoiseParams { position_sigma_m: 0.0, velocity_sigma_mps: 0.0, correlation_time_s: 0.0 };
+        let mut quiet = NavigationNoise::new(zero, 0.01, SplitMixGaussian::new(7), SplitMixGaussian::new(8)).unwrap();
+        let mut w = ConstantWind::towards(8.0, 2.0);
+        let a = simulate_with_navigation(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut Nlgl::default(),
+            &mut w,
+            &mut quiet,
+            init,
+            &mut NoRecord,
+        );
+        let mut w = ConstantWind::towards(8.0, 2.0);
+        let b = simulate(&cfg, VehicleParams::paper(), &path, &mut Nlgl::default(), &mut w, init, &mut NoRecord);
+        assert_eq!(a, b);
+        assert_ne!(m, b, "noise changed nothing");
+
+        // Every law (and a replay) of the trial sees the same errors; lanes match single runs.
+        let mut again = Spy::default();
+        let mut w = ConstantWind::towards(8.0, 2.0);
+        simulate_with_navigation(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut again,
+            &mut w,
+            &mut nav,
+            init,
+            &mut NoRecord,
+        );
+        assert_eq!(again.seen, spy.seen);
+        let mut navs = [nav.clone(), nav.clone()];
+        let mut winds = [ConstantWind::towards(8.0, 2.0); 2];
+        let mut laws = [Nlgl::default(); 2];
+        let lanes = simulate_lanes_with_navigation(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut laws,
+            &mut winds,
+            &mut navs,
+            &[init; 2],
+        );
+        assert_eq!(lanes, [m, m]);
     }
 }

@@ -10,7 +10,7 @@
 //! ```
 
 use super::summarize::group_stats;
-use super::{LawRows, load, numeric_columns, schema, trials_path};
+use super::{LawRows, TrialsTable, load, numeric_columns, schema};
 use crate::error::{CliError, InputError};
 use crate::spec::parse_toml;
 use crate::stats::quantile_linear;
@@ -289,7 +289,7 @@ pub fn evaluate(gate: &Gate, rows: &LawRows) -> GateResult {
 /// `crosswind check`: evaluates every gate; the caller prints the lines and
 /// exits 1 if any failed.
 pub fn run(dir: &Path, thresholds: &Path) -> Result<Vec<GateResult>, CliError> {
-    let trials = trials_path(dir)?;
+    let trials = TrialsTable::open(dir)?;
     let schema = schema(&trials).map_err(CliError::Runtime)?;
     let columns = numeric_columns(&schema);
     let laws_df = load(&trials, &[]).map_err(CliError::Runtime)?;

@@ -1,15 +1,20 @@
 //! Analysis of a finished result directory: `crosswind summarize`,
-//! `replay`, `check` and `report`. Everything here reads
-//! `DIR/trials.parquet` (and `DIR/campaign.toml` for replays); nothing
-//! writes into the result until every input has been validated.
+//! `replay`, `check` and `report`. Everything here reads the trials table
+//! through [`TrialsTable`] — `DIR/trials.parquet` of a single or merged run,
+//! or the verified `DIR/shard=K/part.parquet` of a sharded run that was not
+//! merged (so a cluster result can be analysed without first copying every
+//! row into one file) — and `DIR/campaign.toml` (or `DIR/_campaign.toml`)
+//! for replays; nothing writes into the result until every input has been
+//! validated.
 
 pub mod check;
 pub mod replay;
 pub mod report;
 pub mod summarize;
 
-use crate::error::InputError;
-use crate::runner::TRIALS_FILE;
+use crate::error::{CliError, InputError};
+use crate::runner::{SHARDED_CAMPAIGN_FILE, TRIALS_FILE, verify_shards};
+use crate::spec::Campaign;
 use anyhow::anyhow;
 use polars::prelude::*;
 use std::collections::BTreeMap;
@@ -32,27 +37,70 @@ pub const METRIC_COLUMNS: [&str; 12] = [
     "simulated_s",
 ];
 
-/// The path of a result's trials table, or an input error if it is missing.
-pub fn trials_path(dir: &Path) -> Result<PathBuf, InputError> {
-    let p = dir.join(TRIALS_FILE);
-    if !p.is_file() {
-        return Err(InputError::Argument(format!(
-            "{}: no {TRIALS_FILE} here; give a result directory written by `crosswind run`",
-            dir.display()
-        )));
-    }
-    Ok(p)
+/// Where a result's trials table lives: one file, or the parts of a sharded
+/// run, scanned as one dataset.
+#[derive(Debug, Clone)]
+pub struct TrialsTable {
+    /// The result directory.
+    pub dir: PathBuf,
+    /// The Parquet files, in trial order (shards are contiguous trial blocks,
+    /// so shard order 0..N-1 is trial order and the rows read are those of
+    /// the merged table, in the same order).
+    pub files: Vec<PathBuf>,
+    /// What to name in messages: `DIR/trials.parquet`, or `DIR` when sharded.
+    pub label: PathBuf,
+    /// For a sharded directory, the campaign its shards were verified
+    /// against (`_campaign.toml` with `_run.json`'s trial count).
+    pub sharded: Option<Campaign>,
 }
 
-fn scan(path: &Path) -> anyhow::Result<LazyFrame> {
-    LazyFrame::scan_parquet(PlRefPath::new(path.to_string_lossy().as_ref()), ScanArgsParquet::default())
-        .map_err(|e| anyhow!("reading {}: {e}", path.display()))
+impl TrialsTable {
+    /// Finds the trials table of `dir`: `DIR/trials.parquet` if present
+    /// (a merge leaves the shards beside it, but the merged file is the
+    /// authority then), else, if `DIR/_campaign.toml` says the directory is
+    /// sharded, every shard's part after the same checks as `crosswind merge`
+    /// ([`verify_shards`]: a missing, foreign or truncated shard is an input
+    /// error naming it); else an input error.
+    pub fn open(dir: &Path) -> Result<Self, CliError> {
+        let merged = dir.join(TRIALS_FILE);
+        if merged.is_file() {
+            return Ok(Self { dir: dir.to_path_buf(), files: vec![merged.clone()], label: merged, sharded: None });
+        }
+        if dir.join(SHARDED_CAMPAIGN_FILE).is_file() {
+            let v = verify_shards(dir)?;
+            return Ok(Self {
+                dir: dir.to_path_buf(),
+                files: v.parts.into_iter().map(|p| p.path).collect(),
+                label: dir.to_path_buf(),
+                sharded: Some(v.campaign),
+            });
+        }
+        Err(InputError::Argument(format!(
+            "{}: no {TRIALS_FILE} here; give a result directory written by `crosswind run` \
+             (or a sharded one written by `crosswind run --shard K/N`)",
+            dir.display()
+        ))
+        .into())
+    }
+
+    /// The table as one lazy scan over its files, in order. Hive
+    /// partitioning (polars' default) is off: the parts sit in `shard=K`
+    /// folders, and with it on polars adds a `shard` column, which would then
+    /// pass for an input column of the trials (`--by shard:…`, gates) and
+    /// make the schema differ from the merged table's (and, without polars'
+    /// `dtype-slim`, its date parsing of folder names can panic `collect()`). Globbing is off
+    /// too: the files are exact paths, whatever characters they contain.
+    pub fn scan(&self) -> anyhow::Result<LazyFrame> {
+        let args = ScanArgsParquet { hive_options: HiveOptions::new_disabled(), glob: false, ..Default::default() };
+        let paths = self.files.iter().map(|p| PlRefPath::new(p.to_string_lossy().as_ref())).collect();
+        LazyFrame::scan_parquet_files(paths, args).map_err(|e| anyhow!("reading {}: {e}", self.label.display()))
+    }
 }
 
 /// The column names and types of a trials table.
-pub fn schema(path: &Path) -> anyhow::Result<Vec<(String, DataType)>> {
-    let mut lf = scan(path)?;
-    let s = lf.collect_schema().map_err(|e| anyhow!("reading {}: {e}", path.display()))?;
+pub fn schema(table: &TrialsTable) -> anyhow::Result<Vec<(String, DataType)>> {
+    let mut lf = table.scan()?;
+    let s = lf.collect_schema().map_err(|e| anyhow!("reading {}: {e}", table.label.display()))?;
     Ok(s.iter().map(|(n, t)| (n.to_string(), t.clone())).collect())
 }
 
@@ -99,17 +147,18 @@ impl LawRows {
 
 /// The rows of a trials table, split by law in the order laws first appear
 /// (the campaign's order). Reads only `columns` (plus trial, law, status).
-pub fn load(path: &Path, columns: &[String]) -> anyhow::Result<Vec<LawRows>> {
+pub fn load(table: &TrialsTable, columns: &[String]) -> anyhow::Result<Vec<LawRows>> {
     let mut wanted: Vec<String> = vec!["trial".into(), "law".into(), "status".into()];
     for c in columns {
         if !wanted.contains(c) {
             wanted.push(c.clone());
         }
     }
-    let df = scan(path)?
+    let df = table
+        .scan()?
         .select(wanted.iter().map(|c| col(c.as_str())).collect::<Vec<_>>())
         .collect_with_engine(Engine::Streaming)
-        .map_err(|e| anyhow!("reading {}: {e}", path.display()))?
+        .map_err(|e| anyhow!("reading {}: {e}", table.label.display()))?
         .unwrap_single();
     let trial: Vec<u64> = df.column("trial")?.cast(&DataType::UInt64)?.u64()?.iter().map(|v| v.unwrap_or(0)).collect();
     let law: Vec<String> = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();

@@ -3,7 +3,7 @@
 //! bit-identical to the table's row, and writes the time series
 //! (`DIR/replay/trial-N.parquet`) and SVG figures.
 
-use super::{METRIC_COLUMNS, trials_path};
+use super::{METRIC_COLUMNS, TrialsTable};
 use crate::error::{CliError, InputError};
 use crate::plot::{self, Chart, GREY, PALETTE, Series};
 use crate::runner::CAMPAIGN_FILE;
@@ -52,10 +52,15 @@ pub fn metric_bits(m: &TrialMetrics) -> Vec<u64> {
     ]
 }
 
-/// Loads the campaign stored in a result directory.
-pub fn stored_campaign(dir: &Path) -> Result<Campaign, CliError> {
-    let p = dir.join(CAMPAIGN_FILE);
-    Ok(Campaign::load(&p)?)
+/// The campaign stored with a result's table: `DIR/campaign.toml` of a
+/// single or merged run; for a sharded directory, the campaign its shards
+/// were just verified against (`_campaign.toml` with `_run.json`'s trial
+/// count), so it is neither read nor checked twice.
+pub fn stored_campaign(table: &TrialsTable) -> Result<Campaign, CliError> {
+    match &table.sharded {
+        Some(c) => Ok(c.clone()),
+        None => Ok(Campaign::load(&table.dir.join(CAMPAIGN_FILE))?),
+    }
 }
 
 fn status_from_str(s: &str) -> anyhow::Result<TrialStatus> {
@@ -68,10 +73,11 @@ fn status_from_str(s: &str) -> anyhow::Result<TrialStatus> {
 }
 
 /// The metric rows of trial `trial` in the table, per law label.
-pub fn table_rows(trials: &Path, trial: u64) -> anyhow::Result<Vec<(String, TrialMetrics)>> {
+pub fn table_rows(trials: &TrialsTable, trial: u64) -> anyhow::Result<Vec<(String, TrialMetrics)>> {
     let mut cols = vec![col("law"), col("status")];
     cols.extend(METRIC_COLUMNS.iter().map(|c| col(*c)));
-    let df = LazyFrame::scan_parquet(PlRefPath::new(trials.to_string_lossy().as_ref()), ScanArgsParquet::default())?
+    let df = trials
+        .scan()?
         .filter(col("trial").eq(lit(trial)))
         .select(cols)
         .collect_with_engine(Engine::Streaming)?
@@ -111,13 +117,13 @@ pub fn table_rows(trials: &Path, trial: u64) -> anyhow::Result<Vec<(String, Tria
 
 /// Re-flies trial `trial` for the law `law` (or every law).
 pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Vec<LawReplay>), CliError> {
-    let trials = trials_path(dir)?;
-    let campaign = stored_campaign(dir)?;
+    let trials = TrialsTable::open(dir)?;
+    let campaign = stored_campaign(&trials)?;
     let rows = table_rows(&trials, trial).map_err(CliError::Runtime)?;
     if rows.is_empty() {
         return Err(InputError::Argument(format!(
             "--trial {trial}: {} has no such trial (trials are numbered from 0)",
-            trials.display()
+            trials.label.display()
         ))
         .into());
     }
@@ -179,15 +185,32 @@ pub fn law_color(campaign: &Campaign, law: &str) -> plotters::style::RGBColor {
     PALETTE[k % PALETTE.len()]
 }
 
-/// The desired path near the replayed trajectories, as a grey series.
-fn path_series(campaign: &Campaign, replays: &[LawReplay]) -> Series {
+/// Seconds either side of the peak error shown in the trajectory figure.
+pub const TRAJECTORY_WINDOW_S: f64 = 10.0;
+
+/// The time window of the trajectory figure: ±10 s around the peak |d| of
+/// each replayed law. A whole 60 s flight drawn to scale is a kilometre-long
+/// line on which a 15 m excursion is invisible; the error figure shows the
+/// whole flight.
+fn trajectory_window(replays: &[LawReplay]) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for r in replays {
-        for s in &r.series.samples {
-            let a = campaign.path.locate(s.position_m).along_track_m;
-            lo = lo.min(a);
-            hi = hi.max(a);
+        let peak = r.series.samples.iter().max_by(|a, b| a.cross_track_m.abs().total_cmp(&b.cross_track_m.abs()));
+        if let Some(p) = peak {
+            lo = lo.min(p.time_s - TRAJECTORY_WINDOW_S);
+            hi = hi.max(p.time_s + TRAJECTORY_WINDOW_S);
         }
+    }
+    if lo.is_finite() { (lo.max(0.0), hi) } else { (0.0, f64::INFINITY) }
+}
+
+/// The desired path alongside the points drawn, as a grey series.
+fn path_series(campaign: &Campaign, drawn: &[Vec<(f64, f64)>]) -> Series {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in drawn.iter().flatten() {
+        let a = campaign.path.locate(crosswind_core::Vec2::new(x, y)).along_track_m;
+        lo = lo.min(a);
+        hi = hi.max(a);
     }
     if !lo.is_finite() {
         (lo, hi) = (0.0, 1.0);
@@ -216,12 +239,23 @@ pub fn draw_figures(
     let band = campaign.sim.band_m();
     let t_end = replays.iter().filter_map(|r| r.series.samples.last()).map(|s| s.time_s).fold(0.0, f64::max);
 
-    let t = format!("{title}: trajectory");
+    let (w0, w1) = trajectory_window(replays);
+    let t = format!("{title}: trajectory, t = {w0:.0}–{:.0} s (around the peak error)", w1.min(t_end));
     let mut c = Chart::new(&t, "x (m)", "y (m)");
     c.equal_aspect = true;
-    c.series.push(path_series(campaign, replays));
-    for r in replays {
-        let pts = r.series.samples.iter().map(|s| (s.position_m.x, s.position_m.y)).collect();
+    let drawn: Vec<Vec<(f64, f64)>> = replays
+        .iter()
+        .map(|r| {
+            r.series
+                .samples
+                .iter()
+                .filter(|s| (w0..=w1).contains(&s.time_s))
+                .map(|s| (s.position_m.x, s.position_m.y))
+                .collect()
+        })
+        .collect();
+    c.series.push(path_series(campaign, &drawn));
+    for (r, pts) in replays.iter().zip(drawn) {
         c.series.push(Series::new(r.law.clone(), pts, law_color(campaign, &r.law)));
     }
     let p = out_dir.join(format!("{stem}-trajectory.svg"));

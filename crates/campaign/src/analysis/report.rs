@@ -5,19 +5,29 @@
 
 use super::replay::{self, LawReplay, law_color, stored_campaign};
 use super::summarize::{self, BinSpec, Summary, format_tables};
-use super::{LawRows, load, trials_path};
+use super::{LawRows, TrialsTable, load};
 use crate::error::{CliError, InputError};
 use crate::plot::{self, Chart, Series};
-use crate::stats::clopper_pearson;
+use crate::sampling::TrialInputs;
+use crate::stats::{clopper_pearson, quantile_linear};
 use crate::trial::replay_law;
 use anyhow::Context;
 use crosswind_sim::TimeSeries;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// At most this many points per law in a scatter figure (the first trials),
-/// so that the SVG stays small for million-trial campaigns.
-pub const SCATTER_POINTS: usize = 5000;
+/// At most this many points in the scatter figure, shared among the laws
+/// (each law's first trials, an i.i.d. sample like any other), so that the
+/// SVG stays under a megabyte for million-trial campaigns and nine-law
+/// comparisons stay readable.
+pub const SCATTER_POINTS: usize = 6000;
+
+/// Points per law in the scatter figure.
+fn scatter_points_per_law(laws: usize) -> usize {
+    SCATTER_POINTS / laws.max(1)
+}
+/// Width of the relative wind-direction bins, degrees.
+pub const DIRECTION_BIN_DEG: f64 = 15.0;
 /// Bins of wind speed in the violation figure.
 pub const WIND_BINS: usize = 6;
 
@@ -37,7 +47,6 @@ fn scatter(label: &str, pts: Vec<(f64, f64)>, color: plotters::style::RGBColor) 
 
 fn cdf_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]) -> anyhow::Result<()> {
     let mut c = Chart::new("Empirical CDF of peak cross-track error", "peak |d| (m)", "fraction of trials ≤ x");
-    c.legend_upper_left = false;
     for l in laws {
         let mut v: Vec<f64> = l.col("peak_abs_error_m").to_vec();
         v.sort_by(f64::total_cmp);
@@ -49,7 +58,8 @@ fn cdf_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]) -
         }
         c.series.push(Series::new(l.law.clone(), pts, law_color(campaign, &l.law)));
     }
-    c.legend_upper_left = true;
+    // A CDF rises from lower left to upper right: the lower right stays empty.
+    c.legend = plot::Legend::LowerRight;
     plot::draw(path, &c)
 }
 
@@ -73,8 +83,9 @@ fn violation_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRo
                 x[b] += l.violated(i) as u64;
             }
         }
-        // Offset the laws a little within each bin so that bars do not overlap.
-        let shift = (k as f64 - (nl - 1.0) / 2.0) * 0.12 * width;
+        // Offset the laws a little within each bin so that bars do not
+        // overlap, all of them within the middle half of the bin.
+        let shift = (k as f64 - (nl - 1.0) / 2.0) * (0.5 / nl).min(0.12) * width;
         let mut s = Series::new(l.law.clone(), vec![], law_color(campaign, &l.law));
         for b in 0..WIND_BINS {
             if n[b] == 0 {
@@ -87,20 +98,47 @@ fn violation_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRo
         }
         c.series.push(s);
     }
-    c.legend_upper_left = true;
+    // Violation probability grows with the wind: the lower right stays empty.
+    c.legend = plot::Legend::LowerRight;
     plot::draw(path, &c)
 }
 
+/// Median (dashed) and p95 (solid) of peak error per 15° bin of wind
+/// direction relative to the path: a scatter of thousands of trials of
+/// nine laws hides every law but the last drawn.
 fn direction_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]) -> anyhow::Result<()> {
     let mut c = Chart::new(
-        "Peak error against wind direction relative to the path",
-        "wind direction relative to the path tangent (deg)",
+        "Peak error against wind direction relative to the path (p95 solid, median dashed)",
+        "wind direction relative to the path tangent, 15° bins (deg; 0 tailwind, 90 pushing left)",
         "peak |d| (m)",
     );
+    let nbins = (360.0 / DIRECTION_BIN_DEG).round() as usize;
     for l in laws {
-        let (d, p) = (l.col("wind_dir_rel_path_deg"), l.col("peak_abs_error_m"));
-        let pts = d.iter().zip(p).take(SCATTER_POINTS).map(|(&a, &b)| (a, b)).collect();
-        c.series.push(scatter(&l.law, pts, law_color(campaign, &l.law)));
+        let mut bins: Vec<Vec<f64>> = vec![Vec::new(); nbins];
+        for (&dir, &peak) in l.col("wind_dir_rel_path_deg").iter().zip(l.col("peak_abs_error_m")) {
+            if dir.is_finite() && peak.is_finite() {
+                let k = ((dir.rem_euclid(360.0) / DIRECTION_BIN_DEG) as usize).min(nbins - 1);
+                bins[k].push(peak);
+            }
+        }
+        let (mut p95, mut median) = (Vec::new(), Vec::new());
+        for (k, b) in bins.iter_mut().enumerate() {
+            if b.is_empty() {
+                continue;
+            }
+            b.sort_by(f64::total_cmp);
+            let x = (k as f64 + 0.5) * DIRECTION_BIN_DEG;
+            p95.push((x, quantile_linear(b, 0.95)));
+            median.push((x, quantile_linear(b, 0.5)));
+        }
+        let color = law_color(campaign, &l.law);
+        let mut s = Series::new(l.law.clone(), p95, color);
+        s.markers = true;
+        c.series.push(s);
+        let mut m = Series::new("", median, color);
+        m.dashed = true;
+        m.width = 1;
+        c.series.push(m);
     }
     plot::draw(path, &c)
 }
@@ -109,7 +147,7 @@ fn effort_figure(path: &Path, campaign: &crate::spec::Campaign, laws: &[LawRows]
     let mut c = Chart::new("Control effort against peak error", "peak |d| (m)", "effort ∫u² dt (m²/s³)");
     for l in laws {
         let (p, e) = (l.col("peak_abs_error_m"), l.col("effort_u2"));
-        let pts = p.iter().zip(e).take(SCATTER_POINTS).map(|(&a, &b)| (a, b)).collect();
+        let pts = p.iter().zip(e).take(scatter_points_per_law(laws.len())).map(|(&a, &b)| (a, b)).collect();
         c.series.push(scatter(&l.law, pts, law_color(campaign, &l.law)));
     }
     plot::draw(path, &c)
@@ -123,6 +161,28 @@ pub fn worst_trials(laws: &[LawRows]) -> Vec<(String, u64, f64)> {
             (0..l.len()).max_by(|&a, &b| p[a].total_cmp(&p[b])).map(|i| (l.law.clone(), l.trial[i], p[i]))
         })
         .collect()
+}
+
+/// One line saying what the trial was up against (the sampled inputs that
+/// every campaign has, plus the gusts).
+fn conditions(campaign: &crate::spec::Campaign, inp: &TrialInputs) -> String {
+    let tangent_deg = campaign.start_tangent_rad().to_degrees();
+    let mut out = format!(
+        "Conditions: mean wind {:.2} m/s blowing towards {:.1}° from the path tangent; start offset {:+.2} m, heading {:+.2}°",
+        inp.wind_speed_mps, inp.wind_dir_rel_path_deg, inp.offset_cross_m, inp.offset_heading_deg
+    );
+    for g in &inp.gusts {
+        let _ = write!(
+            out,
+            "; gust {:.2} m/s from t = {:.1} s for {:.1} s towards {:.0}° from the tangent",
+            g.amplitude_mps,
+            g.onset_s,
+            g.duration_s,
+            (g.direction_deg - tangent_deg).rem_euclid(360.0)
+        );
+    }
+    out.push('.');
+    out
 }
 
 fn md_table(s: &Summary) -> String {
@@ -180,8 +240,8 @@ fn md_table(s: &Summary) -> String {
 
 /// `crosswind report`.
 pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
-    let trials = trials_path(dir)?;
-    let campaign = stored_campaign(dir)?;
+    let trials = TrialsTable::open(dir)?;
+    let campaign = stored_campaign(&trials)?;
     let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| campaign.name.clone());
     let out = out.map(Path::to_path_buf).unwrap_or_else(|| Path::new("reports").join(&name));
     if out.is_file() {
@@ -245,22 +305,40 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
     md.push_str("![Peak error against wind direction](peak_error_vs_wind_direction.svg)\n\n");
     let _ = writeln!(
         md,
-        "![Effort against peak error](effort_vs_peak_error.svg)\n\nScatter figures show at most the first {SCATTER_POINTS} trials of each law.\n"
+        "![Effort against peak error](effort_vs_peak_error.svg)\n\nThe scatter figure shows the first {} trials of each law.\n",
+        scatter_points_per_law(laws.len()).min(n)
     );
     md.push_str("## Worst trial of each law\n\n");
+    // Laws whose worst case is the same trial (often: a wind no law can
+    // hold) share one set of figures, overlaid.
+    let mut by_trial: Vec<(u64, Vec<(String, f64)>)> = Vec::new();
     for (law, trial, peak) in worst_trials(&laws) {
-        let k = campaign.laws.iter().position(|l| l.label == law).expect("law of the campaign");
-        let mut series = TimeSeries::new(1);
-        let metrics = replay_law(&campaign, trial, k, &mut series);
-        let r = LawReplay { law: law.clone(), metrics, table: metrics, series };
-        let stem = format!("worst-{law}-trial-{trial}");
-        let title = format!("{law}: worst trial {trial}");
-        let files = replay::draw_figures(&out, &stem, &title, &campaign, std::slice::from_ref(&r)).map_err(rt)?;
+        match by_trial.iter_mut().find(|(t, _)| *t == trial) {
+            Some((_, v)) => v.push((law, peak)),
+            None => by_trial.push((trial, vec![(law, peak)])),
+        }
+    }
+    for (trial, group) in by_trial {
+        let mut replays = Vec::new();
+        for (law, _) in &group {
+            let k = campaign.laws.iter().position(|l| &l.label == law).expect("law of the campaign");
+            let mut series = TimeSeries::new(1);
+            let metrics = replay_law(&campaign, trial, k, &mut series);
+            replays.push(LawReplay { law: law.clone(), metrics, table: metrics, series });
+        }
+        let names: Vec<&str> = group.iter().map(|(l, _)| l.as_str()).collect();
+        let stem = format!("worst-trial-{trial}");
+        let title = format!("worst trial {trial} of {}", names.join(", "));
+        let files = replay::draw_figures(&out, &stem, &title, &campaign, &replays).map_err(rt)?;
+        let peaks: Vec<String> = group.iter().map(|(l, p)| format!("{l} {p:.3} m")).collect();
         let _ = writeln!(
             md,
-            "### {law}: trial {trial} (peak |d| = {peak:.3} m; `crosswind replay {} --trial {trial} --law {law}`)\n",
+            "### Trial {trial}: worst of {} (peak |d|: {}; `crosswind replay {} --trial {trial}`)\n",
+            names.join(", "),
+            peaks.join(", "),
             dir.display()
         );
+        let _ = writeln!(md, "{}\n", conditions(&campaign, &TrialInputs::draw(&campaign, trial)));
         for f in files.iter().take(2) {
             let fname = f.file_name().unwrap().to_string_lossy();
             let _ = writeln!(md, "![{fname}]({fname})\n");

@@ -2,7 +2,7 @@
 //! error, band violations and effort, with distribution-free intervals
 //! (statistics.md §1–3), and paired comparisons of the laws (§5).
 
-use super::{LawRows, input_columns, load, schema, trials_path};
+use super::{LawRows, TrialsTable, input_columns, load, schema};
 use crate::error::{CliError, InputError};
 use crate::runner::SUMMARY_FILE;
 use crate::stats::{clopper_pearson, mcnemar_exact, quantile_ci_ranks, quantile_linear, wilks_upper_order};
@@ -224,7 +224,7 @@ pub fn needed_columns(by: &[BinSpec]) -> Vec<String> {
 }
 
 /// Checks `--by` columns against the table's input columns.
-pub fn validate_bins(trials: &Path, by: &[BinSpec]) -> Result<(), CliError> {
+pub fn validate_bins(trials: &TrialsTable, by: &[BinSpec]) -> Result<(), CliError> {
     let schema = schema(trials).map_err(CliError::Runtime)?;
     let inputs = input_columns(&schema);
     for b in by {
@@ -232,7 +232,7 @@ pub fn validate_bins(trials: &Path, by: &[BinSpec]) -> Result<(), CliError> {
             return Err(InputError::Argument(format!(
                 "--by {}: not an input column of {}; input columns: {}",
                 b.column,
-                trials.display(),
+                trials.label.display(),
                 inputs.join(", ")
             ))
             .into());
@@ -243,7 +243,7 @@ pub fn validate_bins(trials: &Path, by: &[BinSpec]) -> Result<(), CliError> {
 
 /// Computes the whole summary of a result directory.
 pub fn summarize_dir(dir: &Path, by: &[BinSpec]) -> Result<(Summary, Vec<LawRows>), CliError> {
-    let trials = trials_path(dir)?;
+    let trials = TrialsTable::open(dir)?;
     validate_bins(&trials, by)?;
     let laws = load(&trials, &needed_columns(by)).map_err(CliError::Runtime)?;
     Ok((summarize_rows(&laws, by), laws))
@@ -288,7 +288,8 @@ pub fn summarize_rows(laws: &[LawRows], by: &[BinSpec]) -> Summary {
     }
     let small: Vec<String> = groups
         .iter()
-        .filter(|g| g.wilks_order.is_none())
+        // An empty bin has no statistics at all; listing it here would only be noise.
+        .filter(|g| g.wilks_order.is_none() && g.trials > 0)
         .map(|g| format!("{}{}", g.law, bin_label(g).map(|l| format!(" [{l}]")).unwrap_or_default()))
         .collect();
     if !small.is_empty() {

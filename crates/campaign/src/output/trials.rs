@@ -84,6 +84,9 @@ pub fn extra_column_names(campaign: &Campaign) -> (Vec<String>, bool) {
     if m.wind_estimate.is_some() {
         names.extend(["wind_est_scale", "wind_est_dir_bias_deg", "wind_est_lag_s"].map(String::from));
     }
+    if m.navigation.is_some() {
+        names.extend(["nav_position_sigma_m", "nav_velocity_sigma_mps", "nav_correlation_s"].map(String::from));
+    }
     (names, severity)
 }
 
@@ -118,6 +121,9 @@ impl ExtraColumns {
         }
         if let Some(e) = inp.wind_estimate {
             row.extend([Some(e.scale), Some(e.direction_bias_deg), Some(e.lag_s)]);
+        }
+        if let Some(n) = inp.navigation {
+            row.extend([Some(n.position_sigma_m), Some(n.velocity_sigma_mps), Some(n.correlation_s)]);
         }
         assert_eq!(row.len(), self.names.len(), "optional columns out of step with the campaign");
         for (col, v) in self.values.iter_mut().zip(row) {

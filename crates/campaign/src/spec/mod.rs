@@ -46,6 +46,8 @@ pub struct CampaignFile {
     pub wind_schedule: Option<WindScheduleSpec>,
     /// Error of the wind estimate the laws see (perfect when absent).
     pub wind_estimate: Option<WindEstimateSpec>,
+    /// Errors of the position and ground velocity the laws see (perfect when absent).
+    pub navigation: Option<NavigationSpec>,
 }
 
 /// One severity for every trial, or a list cycled by trial index.
@@ -98,6 +100,18 @@ pub struct WindEstimateSpec {
     pub direction_bias_deg: Option<DistSpec>,
     /// First-order estimator lag, s (default 0 = none).
     pub lag_s: Option<DistSpec>,
+}
+
+/// Gaussian navigation errors (Gauss–Markov when `correlation_s` > 0).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NavigationSpec {
+    /// σ of each horizontal position component, m (default 0).
+    pub position_sigma_m: Option<DistSpec>,
+    /// σ of each ground-velocity component, m/s (default 0).
+    pub velocity_sigma_mps: Option<DistSpec>,
+    /// Correlation time of the errors, s (default 0 = white, new every step).
+    pub correlation_s: Option<DistSpec>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -240,6 +254,7 @@ pub struct InputModel {
     pub turbulence: Option<TurbulenceModel>,
     pub wind_schedule: Option<WindScheduleModel>,
     pub wind_estimate: Option<WindEstimateModel>,
+    pub navigation: Option<NavigationModel>,
 }
 
 /// How the turbulence intensity is given.
@@ -276,6 +291,13 @@ pub struct WindEstimateModel {
     pub scale: Dist,
     pub direction_bias_deg: Dist,
     pub lag_s: Dist,
+}
+
+#[derive(Debug, Clone)]
+pub struct NavigationModel {
+    pub position_sigma_m: Dist,
+    pub velocity_sigma_mps: Dist,
+    pub correlation_s: Dist,
 }
 
 #[derive(Debug, Clone)]
@@ -556,6 +578,28 @@ impl Campaign {
                         return Err(bad("wind_estimate.lag_s", "must be >= 0 for every draw".into()));
                     }
                     Some(m)
+                }
+            },
+            navigation: match &f.navigation {
+                None => None,
+                Some(n) => {
+                    let d = |key: &str, d: &Option<DistSpec>| -> Result<Dist, InputError> {
+                        let dist = match d {
+                            None => Dist::Constant(0.0),
+                            Some(d) => {
+                                d.validate().map_err(|x| bad(&format!("navigation.{key}.{}", x.key), x.message))?
+                            }
+                        };
+                        if dist.lower_bound() < 0.0 {
+                            return Err(bad(&format!("navigation.{key}"), "must be >= 0 for every draw".into()));
+                        }
+                        Ok(dist)
+                    };
+                    Some(NavigationModel {
+                        position_sigma_m: d("position_sigma_m", &n.position_sigma_m)?,
+                        velocity_sigma_mps: d("velocity_sigma_mps", &n.velocity_sigma_mps)?,
+                        correlation_s: d("correlation_s", &n.correlation_s)?,
+                    })
                 }
             },
         };
