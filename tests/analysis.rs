@@ -244,3 +244,39 @@ fn report_writes_markdown_and_labelled_svgs() {
     }
     assert!(md.contains("Conditions: mean wind"), "{md}");
 }
+
+/// The committed reports: every folder under `reports/` is listed in
+/// `reports/README.md`, and every figure a report embeds exists and is
+/// well-formed SVG (a report regenerated with renamed figures, or a
+/// figure deleted by hand, fails here).
+#[test]
+fn committed_reports_are_listed_and_their_figures_exist() {
+    let reports = root().join("reports");
+    let index = std::fs::read_to_string(reports.join("README.md")).unwrap();
+    let mut folders = 0;
+    for entry in std::fs::read_dir(&reports).unwrap() {
+        let entry = entry.unwrap();
+        if !entry.file_type().unwrap().is_dir() {
+            continue;
+        }
+        folders += 1;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        assert!(index.contains(&format!("]({name}/README.md)")), "reports/README.md does not list {name}");
+        let md = std::fs::read_to_string(entry.path().join("README.md")).unwrap();
+        let mut figures = 0;
+        for (start, _) in md.match_indices("](") {
+            let rest = &md[start + 2..];
+            let Some(end) = rest.find(')') else { continue };
+            let target = &rest[..end];
+            if !target.ends_with(".svg") || target.contains("://") {
+                continue;
+            }
+            figures += 1;
+            let path = entry.path().join(target);
+            let svg = std::fs::read_to_string(&path).unwrap_or_else(|_| panic!("{name}: {target} is missing"));
+            assert_well_formed_xml(&svg, target);
+        }
+        assert!(figures >= 4, "{name}: only {figures} figures");
+    }
+    assert!(folders >= 5, "{folders} report folders");
+}

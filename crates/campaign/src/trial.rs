@@ -2,8 +2,9 @@
 
 use crate::sampling::{CampaignNavigation, CampaignWind, TrialInputs};
 use crate::spec::Campaign;
-use crosswind_core::GuidanceLaw;
-use crosswind_sim::{NoRecord, Observer, TrialMetrics, simulate_lanes_with_navigation, simulate_with_navigation};
+use crosswind_sim::{
+    InitialState, NoRecord, Observer, TrialMetrics, simulate_lanes_with_navigation, simulate_with_navigation,
+};
 
 /// The inputs of a trial and each law's metrics, in the campaign's law order.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,24 +19,23 @@ pub fn run_trial(campaign: &Campaign, trial: u64) -> TrialResult {
     let mut wind = inputs.wind_model(campaign);
     let mut nav = inputs.navigation_model(campaign);
     let initial = inputs.initial_state(campaign);
-    let metrics = campaign
-        .laws
-        .iter()
-        .map(|entry| {
-            let mut law = entry.prototype.clone();
-            simulate_with_navigation(
-                &campaign.sim,
-                campaign.vehicle,
-                &campaign.path,
-                &mut law,
-                &mut wind,
-                &mut nav,
-                initial,
-                &mut NoRecord,
-            )
-        })
-        .collect();
+    let metrics =
+        (0..campaign.laws.len()).map(|k| fly(campaign, k, &mut wind, &mut nav, initial, &mut NoRecord)).collect();
     TrialResult { inputs, metrics }
+}
+
+/// One law through one trial's conditions; `wind` and `nav` are reset by the
+/// loop, so the same instances serve every law (common random numbers).
+fn fly<O: Observer>(
+    campaign: &Campaign,
+    law_index: usize,
+    wind: &mut CampaignWind,
+    nav: &mut CampaignNavigation,
+    initial: InitialState,
+    observer: &mut O,
+) -> TrialMetrics {
+    let mut law = campaign.laws[law_index].prototype.clone();
+    simulate_with_navigation(&campaign.sim, campaign.vehicle, &campaign.path, &mut law, wind, nav, initial, observer)
 }
 
 /// Trials flown in lock-step by [`run_trial_group`].
@@ -75,20 +75,8 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Vec<Trial
 /// Re-runs one law of one trial with an observer (for replays and plots).
 pub fn replay_law<O: Observer>(campaign: &Campaign, trial: u64, law_index: usize, observer: &mut O) -> TrialMetrics {
     let inputs = TrialInputs::draw(campaign, trial);
-    let mut wind = inputs.wind_model(campaign);
-    let mut nav = inputs.navigation_model(campaign);
-    let mut law = campaign.laws[law_index].prototype.clone();
-    law.reset();
-    simulate_with_navigation(
-        &campaign.sim,
-        campaign.vehicle,
-        &campaign.path,
-        &mut law,
-        &mut wind,
-        &mut nav,
-        inputs.initial_state(campaign),
-        observer,
-    )
+    let (mut wind, mut nav) = (inputs.wind_model(campaign), inputs.navigation_model(campaign));
+    fly(campaign, law_index, &mut wind, &mut nav, inputs.initial_state(campaign), observer)
 }
 
 #[cfg(test)]

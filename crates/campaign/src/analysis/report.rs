@@ -185,57 +185,8 @@ fn conditions(campaign: &crate::spec::Campaign, inp: &TrialInputs) -> String {
     out
 }
 
-fn md_table(s: &Summary) -> String {
-    let mut out = String::new();
-    out.push_str("| law | group | trials | mean m | median m [95 % CI] | p95 m [95 % CI] | p99 m [95 % CI] | max m | Wilks 95/95 m | violations [95 % CI] | effort mean | effort p95 | saturated | diverged |\n");
-    out.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    let ci = |e: &summarize::Estimate| match (e.lo95, e.hi95) {
-        (Some(l), Some(h)) => format!("{:.3} [{l:.3}, {h:.3}]", e.value),
-        _ => format!("{:.3} [n too small]", e.value),
-    };
-    for g in &s.groups {
-        let v = &g.violation_rate;
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {:.3} | {} | {} | {} | {:.3} | {} | {:.2} % [{:.2}, {:.2}] | {:.1} | {:.1} | {:.2} % | {} |",
-            g.law,
-            summarize::bin_label(g).unwrap_or_else(|| "all".into()),
-            g.trials,
-            g.peak_mean_m,
-            ci(&g.peak_median_m),
-            ci(&g.peak_p95_m),
-            ci(&g.peak_p99_m),
-            g.peak_max_m,
-            g.wilks_95_95_m.map(|w| format!("{w:.3}")).unwrap_or_else(|| "n < 59".into()),
-            100.0 * v.value,
-            100.0 * v.lo95.unwrap_or(f64::NAN),
-            100.0 * v.hi95.unwrap_or(f64::NAN),
-            g.effort_u2_mean,
-            g.effort_u2_p95,
-            100.0 * g.saturated_fraction_mean,
-            g.diverged
-        );
-    }
-    if !s.comparisons.is_empty() {
-        out.push_str("\n| A vs B | pairs | Δ peak median m | Δ peak p95 m | A better | A-only violations | B-only violations | McNemar p |\n");
-        out.push_str("|---|---:|---:|---:|---:|---:|---:|---:|\n");
-        for c in &s.comparisons {
-            let _ = writeln!(
-                out,
-                "| {} vs {} | {} | {:.3} | {:.3} | {:.1} % | {} | {} | {:.4} |",
-                c.law_a,
-                c.law_b,
-                c.pairs,
-                c.delta_peak_median_m,
-                c.delta_peak_p95_m,
-                100.0 * c.a_better_fraction,
-                c.a_only_violations,
-                c.b_only_violations,
-                c.mcnemar_p
-            );
-        }
-    }
-    out
+fn md_tables(s: &Summary) -> String {
+    summarize::tables(s).iter().map(|t| t.markdown()).collect::<Vec<_>>().join("\n")
 }
 
 /// `crosswind report`.
@@ -293,7 +244,7 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
         campaign.sim.band_m()
     );
     md.push_str("## Summary\n\n");
-    md.push_str(&md_table(&s));
+    md.push_str(&md_tables(&s));
     for note in &s.notes {
         let _ = writeln!(md, "\n*Note: {note}.*");
     }

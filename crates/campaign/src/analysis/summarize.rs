@@ -2,6 +2,7 @@
 //! error, band violations and effort, with distribution-free intervals
 //! (statistics.md §1–3), and paired comparisons of the laws (§5).
 
+use super::table::Table;
 use super::{LawRows, TrialsTable, input_columns, load, schema};
 use crate::error::{CliError, InputError};
 use crate::runner::SUMMARY_FILE;
@@ -317,85 +318,97 @@ fn ci(e: &Estimate, digits: usize) -> String {
     }
 }
 
-/// The summary as text tables (also embedded in `report`'s Markdown).
-pub fn format_tables(s: &Summary) -> String {
-    let mut out = String::new();
-    out.push_str(
-        "Peak cross-track error |d|, m (95 % order-statistic intervals; Wilks: one-sided 95/95 upper bound)\n",
+/// The summary as three tables: peak error, violations and effort, and the
+/// paired comparisons (when there are two laws or more).
+pub fn tables(s: &Summary) -> Vec<Table> {
+    let group = |g: &GroupStats| bin_label(g).unwrap_or_else(|| "all".into());
+    let mut peak = Table::new(
+        "Peak cross-track error |d|, m (95 % order-statistic intervals; Wilks: one-sided 95/95 upper bound, #order statistic)",
+        &["law", "group", "trials", "mean", "median [95% CI]", "p95 [95% CI]", "p99 [95% CI]", "max", "Wilks 95/95"],
+        2,
     );
-    out.push_str(&format!(
-        "{:<14} {:<26} {:>7} {:>8} {:>26} {:>26} {:>26} {:>8} {:>12}\n",
-        "law", "group", "trials", "mean", "median [95% CI]", "p95 [95% CI]", "p99 [95% CI]", "max", "Wilks 95/95"
-    ));
+    let mut violations = Table::new(
+        "Band violations (Clopper–Pearson 95 %), effort ∫u² dt (m²/s³), saturation, divergence",
+        &[
+            "law",
+            "group",
+            "trials",
+            "violations",
+            "rate [95% CI]",
+            "effort mean",
+            "effort p95",
+            "saturated",
+            "diverged",
+        ],
+        2,
+    );
     for g in &s.groups {
         let wilks = match (g.wilks_95_95_m, g.wilks_order) {
             (Some(v), Some(m)) => format!("{v:.3} (#{m})"),
             _ => "n < 59".to_string(),
         };
-        out.push_str(&format!(
-            "{:<14} {:<26} {:>7} {:>8.3} {:>26} {:>26} {:>26} {:>8.3} {:>12}\n",
-            g.law,
-            bin_label(g).unwrap_or_else(|| "all".into()),
-            g.trials,
-            g.peak_mean_m,
+        peak.push(vec![
+            g.law.clone(),
+            group(g),
+            g.trials.to_string(),
+            format!("{:.3}", g.peak_mean_m),
             ci(&g.peak_median_m, 3),
             ci(&g.peak_p95_m, 3),
             ci(&g.peak_p99_m, 3),
-            g.peak_max_m,
-            wilks
-        ));
-    }
-    out.push_str("\nBand violations (Clopper–Pearson 95 %), effort ∫u² dt (m²/s³), saturation, divergence\n");
-    out.push_str(&format!(
-        "{:<14} {:<26} {:>7} {:>10} {:>26} {:>11} {:>11} {:>10} {:>8}\n",
-        "law", "group", "trials", "violations", "rate [95% CI]", "effort mean", "effort p95", "saturated", "diverged"
-    ));
-    for g in &s.groups {
+            format!("{:.3}", g.peak_max_m),
+            wilks,
+        ]);
         let v = &g.violation_rate;
-        out.push_str(&format!(
-            "{:<14} {:<26} {:>7} {:>10} {:>26} {:>11.1} {:>11.1} {:>9.2}% {:>8}\n",
-            g.law,
-            bin_label(g).unwrap_or_else(|| "all".into()),
-            g.trials,
-            g.violations,
+        violations.push(vec![
+            g.law.clone(),
+            group(g),
+            g.trials.to_string(),
+            g.violations.to_string(),
             format!(
-                "{:.2}% [{:.2}, {:.2}]%",
+                "{:.2} % [{:.2}, {:.2}]",
                 100.0 * v.value,
                 100.0 * v.lo95.unwrap_or(f64::NAN),
                 100.0 * v.hi95.unwrap_or(f64::NAN)
             ),
-            g.effort_u2_mean,
-            g.effort_u2_p95,
-            100.0 * g.saturated_fraction_mean,
-            g.diverged
-        ));
+            format!("{:.1}", g.effort_u2_mean),
+            format!("{:.1}", g.effort_u2_p95),
+            format!("{:.2} %", 100.0 * g.saturated_fraction_mean),
+            g.diverged.to_string(),
+        ]);
     }
+    let mut out = vec![peak, violations];
     if !s.comparisons.is_empty() {
-        out.push_str(
-            "\nPaired comparisons on the same trials (Δ = peak_A − peak_B, m; McNemar exact test on violations)\n",
+        let mut t = Table::new(
+            "Paired comparisons on the same trials (Δ = peak_A − peak_B, m; McNemar exact test on violations)",
+            &["A vs B", "pairs", "Δ median", "Δ p95", "A better", "A-only viol", "B-only viol", "McNemar p"],
+            1,
         );
-        out.push_str(&format!(
-            "{:<22} {:>7} {:>10} {:>10} {:>10} {:>12} {:>12} {:>10}\n",
-            "A vs B", "pairs", "Δ median", "Δ p95", "A better", "A-only viol", "B-only viol", "McNemar p"
-        ));
         for c in &s.comparisons {
-            out.push_str(&format!(
-                "{:<22} {:>7} {:>10.3} {:>10.3} {:>9.1}% {:>12} {:>12} {:>10.4}\n",
+            t.push(vec![
                 format!("{} vs {}", c.law_a, c.law_b),
-                c.pairs,
-                c.delta_peak_median_m,
-                c.delta_peak_p95_m,
-                100.0 * c.a_better_fraction,
-                c.a_only_violations,
-                c.b_only_violations,
-                c.mcnemar_p
-            ));
+                c.pairs.to_string(),
+                format!("{:.3}", c.delta_peak_median_m),
+                format!("{:.3}", c.delta_peak_p95_m),
+                format!("{:.1} %", 100.0 * c.a_better_fraction),
+                c.a_only_violations.to_string(),
+                c.b_only_violations.to_string(),
+                format!("{:.4}", c.mcnemar_p),
+            ]);
         }
-    }
-    for n in &s.notes {
-        out.push_str(&format!("note: {n}\n"));
+        out.push(t);
     }
     out
+}
+
+/// The summary as aligned text tables, then the notes (what `crosswind
+/// summarize` prints; also embedded in `report`'s Markdown).
+pub fn format_tables(s: &Summary) -> String {
+    let mut out: Vec<String> = tables(s).iter().map(Table::plain).collect();
+    let notes: String = s.notes.iter().map(|n| format!("note: {n}\n")).collect();
+    if !notes.is_empty() {
+        out.push(notes);
+    }
+    out.join("\n")
 }
 
 /// Writes the groups as `summary.parquet`: the columns of `crosswind run`'s
