@@ -18,4 +18,5 @@ pub mod sampling;
 pub mod shard;
 pub mod spec;
 pub mod stats;
+pub mod table;
 pub mod trial;

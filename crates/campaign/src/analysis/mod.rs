@@ -11,7 +11,6 @@ pub mod check;
 pub mod replay;
 pub mod report;
 pub mod summarize;
-pub mod table;
 
 use crate::error::{CliError, InputError};
 use crate::runner::{SHARDED_CAMPAIGN_FILE, TRIALS_FILE, verify_shards};

@@ -2,11 +2,11 @@
 //! error, band violations and effort, with distribution-free intervals
 //! (statistics.md §1–3), and paired comparisons of the laws (§5).
 
-use super::table::Table;
 use super::{LawRows, TrialsTable, input_columns, load, schema};
 use crate::error::{CliError, InputError};
 use crate::runner::SUMMARY_FILE;
 use crate::stats::{clopper_pearson, mcnemar_exact, quantile_ci_ranks, quantile_linear, wilks_upper_order};
+use crate::table::Table;
 use anyhow::Context;
 use polars::prelude::*;
 use serde::Serialize;

@@ -2,6 +2,7 @@
 //! `trials.parquet`, plus Clopper–Pearson intervals computed here.
 
 use crate::stats::{clopper_pearson, quantile_linear};
+use crate::table::Table;
 use anyhow::{Context, Result, anyhow};
 use polars::prelude::*;
 use std::fs::File;
@@ -129,38 +130,32 @@ pub fn write_summary(path: &Path, rows: &[LawSummary]) -> Result<()> {
     Ok(())
 }
 
-/// The summary as an aligned text table.
+/// The summary as an aligned text table (what `crosswind run` prints).
 pub fn format_table(rows: &[LawSummary]) -> String {
-    let mut out = String::new();
-    out.push_str(&format!(
-        "{:<16} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}  {:>24} {:>11} {:>8}\n",
-        "law",
-        "trials",
-        "mean m",
-        "median m",
-        "p95 m",
-        "p99 m",
-        "max m",
-        "violation rate [95% CI]",
-        "effort u²",
-        "diverged"
-    ));
+    let mut t = Table::new(
+        "Peak |d| (m), band violations (Clopper–Pearson 95 %), effort ∫u² dt (m²/s³)",
+        &["law", "trials", "mean", "median", "p95", "p99", "max", "violation rate [95% CI]", "effort u²", "diverged"],
+        1,
+    );
+    let m = |x: f64| format!("{x:.3}");
     for r in rows {
-        out.push_str(&format!(
-            "{:<16} {:>7} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3}  {:>6.2}% [{:>5.2}, {:>5.2}]% {:>11.1} {:>8}\n",
-            r.law,
-            r.trials,
-            r.peak_mean_m,
-            r.peak_median_m,
-            r.peak_p95_m,
-            r.peak_p99_m,
-            r.peak_max_m,
-            100.0 * r.violation_rate,
-            100.0 * r.violation_rate_lo95,
-            100.0 * r.violation_rate_hi95,
-            r.effort_u2_mean,
-            r.diverged
-        ));
+        t.push(vec![
+            r.law.clone(),
+            r.trials.to_string(),
+            m(r.peak_mean_m),
+            m(r.peak_median_m),
+            m(r.peak_p95_m),
+            m(r.peak_p99_m),
+            m(r.peak_max_m),
+            format!(
+                "{:.2} % [{:.2}, {:.2}]",
+                100.0 * r.violation_rate,
+                100.0 * r.violation_rate_lo95,
+                100.0 * r.violation_rate_hi95
+            ),
+            format!("{:.1}", r.effort_u2_mean),
+            r.diverged.to_string(),
+        ]);
     }
-    out
+    t.plain()
 }
