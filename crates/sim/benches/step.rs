@@ -7,7 +7,11 @@
 
 use crosswind_core::guidance::{Aogl, Carrot, L1, L1Preset, Lqr, Nlgl, Npfg, Plos, VectorField};
 use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
-use crosswind_sim::{ConstantWind, InitialState, NoRecord, SimConfig, VehicleParams, simulate, simulate_lanes};
+use crosswind_sim::noise::SplitMixGaussian;
+use crosswind_sim::{
+    ConstantWind, InitialState, NavigationNoise, NavigationNoiseParams, NoRecord, SimConfig, VehicleParams, simulate,
+    simulate_lanes, simulate_with_navigation,
+};
 use divan::counter::ItemsCount;
 use std::f64::consts::FRAC_PI_4;
 
@@ -93,4 +97,30 @@ fn aogl_lanes<const N: usize>(b: divan::Bencher) {
 #[divan::bench(consts = [2, 4])]
 fn nlgl_lanes<const N: usize>(b: divan::Bencher) {
     b.counter(ItemsCount::new(STEPS * N)).bench(|| run_lanes::<_, N>(divan::black_box(&Nlgl::default())));
+}
+
+/// NLGL reading a noisy navigation solution (σ_p 2 m, σ_v 0.3 m/s, τ 1 s):
+/// what the noise costs per step (four normal draws and a second `locate`).
+#[divan::bench]
+fn nlgl_navigation_noise(b: divan::Bencher) {
+    let cfg = SimConfig::new(0.01, 60.0, 4.0).unwrap();
+    let path = Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap());
+    let init = InitialState { position_m: Vec2::new(0.0, 2.0), heading_rad: FRAC_PI_4 + 0.1 };
+    let params = NavigationNoiseParams { position_sigma_m: 2.0, velocity_sigma_mps: 0.3, correlation_time_s: 1.0 };
+    let mut nav = NavigationNoise::new(params, 0.01, SplitMixGaussian::new(1), SplitMixGaussian::new(2)).unwrap();
+    b.counter(ItemsCount::new(STEPS)).bench_local(|| {
+        let mut wind = ConstantWind::towards(7.5, 2.0);
+        let mut law = divan::black_box(Nlgl::default());
+        simulate_with_navigation(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut law,
+            &mut wind,
+            &mut nav,
+            init,
+            &mut NoRecord,
+        )
+        .peak_abs_error_m
+    });
 }
