@@ -129,19 +129,6 @@ impl Carrot {
     }
 }
 
-/// (V, direction angle) as the speed reference defines them.
-#[inline]
-fn speed_and_direction(input: &GuidanceInput<'_>, speed: SpeedReference) -> (f64, f64) {
-    match speed {
-        SpeedReference::Ground => {
-            let vg = input.ground_velocity_mps;
-            let angle = if vg.try_normalize().is_some() { vg.angle() } else { input.heading.angle() };
-            (vg.norm(), angle)
-        }
-        SpeedReference::Air => (input.airspeed_mps, input.heading.angle()),
-    }
-}
-
 impl GuidanceLaw for Carrot {
     fn name(&self) -> &'static str {
         "carrot"
@@ -149,7 +136,7 @@ impl GuidanceLaw for Carrot {
 
     #[inline]
     fn command(&mut self, input: &GuidanceInput<'_>) -> f64 {
-        let (v, angle) = speed_and_direction(input, self.speed);
+        let (v, angle) = self.speed.speed_and_direction(input);
         let error = wrap_pi(self.desired_course_rad(input) - angle);
         finite_command(v * self.kappa_per_s * error)
     }

@@ -25,6 +25,23 @@ pub enum SpeedReference {
     Air,
 }
 
+impl SpeedReference {
+    /// (V, direction angle of the velocity) as this reference defines them,
+    /// for the laws that steer a direction (carrot, PLOS). A zero ground
+    /// velocity has no direction; the heading stands in for it.
+    #[inline]
+    pub fn speed_and_direction(self, input: &GuidanceInput<'_>) -> (f64, f64) {
+        match self {
+            SpeedReference::Ground => {
+                let vg = input.ground_velocity_mps;
+                let angle = if vg.try_normalize().is_some() { vg.angle() } else { input.heading.angle() };
+                (vg.norm(), angle)
+            }
+            SpeedReference::Air => (input.airspeed_mps, input.heading.angle()),
+        }
+    }
+}
+
 /// `a = 2·V²/L1 · sin η` (Park eq. 1).
 ///
 /// The reference point is the forward intersection of the circle of radius

@@ -161,23 +161,10 @@ impl Plos {
     #[inline]
     pub fn turn_rate_rad_s(&self, input: &GuidanceInput<'_>) -> f64 {
         let g = self.gains_for(input.path);
-        let (_, angle) = speed_and_direction(input, self.speed);
+        let (_, angle) = self.speed.speed_and_direction(input);
         let pursuit = g.k1_per_s * wrap_pi(self.pursuit_direction_rad(input) - angle);
         // Bound the d term so that a huge d cannot meet the pursuit term as NaN.
         pursuit - finite_command(g.k2_per_m_s * input.cross_track_m())
-    }
-}
-
-/// (V, direction angle) as the speed reference defines them.
-#[inline]
-fn speed_and_direction(input: &GuidanceInput<'_>, speed: SpeedReference) -> (f64, f64) {
-    match speed {
-        SpeedReference::Ground => {
-            let vg = input.ground_velocity_mps;
-            let angle = if vg.try_normalize().is_some() { vg.angle() } else { input.heading.angle() };
-            (vg.norm(), angle)
-        }
-        SpeedReference::Air => (input.airspeed_mps, input.heading.angle()),
     }
 }
 
@@ -188,7 +175,7 @@ impl GuidanceLaw for Plos {
 
     #[inline]
     fn command(&mut self, input: &GuidanceInput<'_>) -> f64 {
-        let (v, _) = speed_and_direction(input, self.speed);
+        let (v, _) = self.speed.speed_and_direction(input);
         finite_command(v * self.turn_rate_rad_s(input))
     }
 }
