@@ -5,33 +5,18 @@ mod common;
 
 use common::*;
 use std::path::Path;
+use std::sync::LazyLock;
 
-const GOOD: &str = r#"
-name = "t"
-seed = 1
-trials = 3
-duration_s = 2.0
-dt_s = 0.01
-band_m = 4.0
-
-[vehicle]
-airspeed_mps = 25.0
-min_turn_radius_m = 75.0
-
-[path]
-type = "line"
-angle_deg = 0.0
-
-[[law]]
-law = "aogl"
-
-[[law]]
-law = "nlgl"
-
-[sample]
-wind_speed_mps = { dist = "uniform", min = 0.0, max = 5.0 }
-offset_cross_m = { dist = "normal", mean = 0.0, std = 1.0 }
-"#;
+static GOOD: LazyLock<String> = LazyLock::new(|| {
+    line_campaign(
+        "t",
+        1,
+        3,
+        0.0,
+        "wind_speed_mps = { dist = \"uniform\", min = 0.0, max = 5.0 }\n\
+         offset_cross_m = { dist = \"normal\", mean = 0.0, std = 1.0 }",
+    )
+});
 
 /// Writes `text` as a campaign, runs it, and expects exit 2 with a message
 /// containing every fragment of `expect`, and no result folder.
@@ -61,7 +46,7 @@ fn with(from: &str, to: &str) -> String {
 fn the_good_fixture_runs() {
     let tmp = TempDir::new("good");
     let file = tmp.path().join("c.toml");
-    std::fs::write(&file, GOOD).unwrap();
+    std::fs::write(&file, &*GOOD).unwrap();
     run_ok(file.to_str().unwrap(), &tmp.path().join("out"), &[]);
     assert!(tmp.path().join("out/trials.parquet").exists());
 }
@@ -75,7 +60,7 @@ fn missing_file() {
 
 #[test]
 fn toml_syntax_error() {
-    expect_bad("syntax", &with("seed = 1", "seed = = 1"), &["line 3"]);
+    expect_bad("syntax", &with("seed = 1", "seed = = 1"), &["line 2"]);
 }
 
 #[test]
@@ -159,7 +144,7 @@ fn wind_at_airspeed_is_allowed_with_a_warning() {
 fn refuses_to_overwrite_without_force() {
     let tmp = TempDir::new("force");
     let file = tmp.path().join("c.toml");
-    std::fs::write(&file, GOOD).unwrap();
+    std::fs::write(&file, &*GOOD).unwrap();
     let out = tmp.path().join("out");
     run_ok(file.to_str().unwrap(), &out, &[]);
     let before = std::fs::read(out.join("trials.parquet")).unwrap();

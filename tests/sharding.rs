@@ -7,34 +7,19 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-/// 5000 short trials: more than one 4096-trial wave, so row groups are re-cut.
-const CAMPAIGN: &str = r#"
-name = "shards"
-seed = 99
-trials = 5000
-duration_s = 2.0
-dt_s = 0.01
-band_m = 4.0
-
-[vehicle]
-airspeed_mps = 25.0
-min_turn_radius_m = 75.0
-
-[path]
-type = "line"
-angle_deg = 30.0
-
-[[law]]
-law = "aogl"
-
-[[law]]
-law = "nlgl"
-
-[sample]
-wind_fraction = { dist = "uniform", min = 0.0, max = 0.5 }
+/// Short trials of AOGL and NLGL; 5000 of them span more than one
+/// 4096-trial wave, so row groups are re-cut.
+fn campaign(trials: u64) -> String {
+    line_campaign(
+        "shards",
+        99,
+        trials,
+        30.0,
+        r#"wind_fraction = { dist = "uniform", min = 0.0, max = 0.5 }
 wind_direction_deg = { dist = "circle" }
-offset_cross_m = { dist = "uniform", min = -3.0, max = 3.0 }
-"#;
+offset_cross_m = { dist = "uniform", min = -3.0, max = 3.0 }"#,
+    )
+}
 
 fn write_campaign(dir: &Path, text: &str) -> String {
     let p = dir.join("c.toml");
@@ -57,7 +42,7 @@ fn run_shards(file: &str, out: &Path, n: u64) {
 #[test]
 fn union_of_shards_equals_the_single_run() {
     let tmp = TempDir::new("shards");
-    let file = write_campaign(tmp.path(), CAMPAIGN);
+    let file = write_campaign(tmp.path(), &campaign(5000));
     let single = tmp.path().join("single");
     run_ok(&file, &single, &[]);
     for n in [1u64, 3, 7] {
@@ -73,7 +58,7 @@ fn union_of_shards_equals_the_single_run() {
 #[test]
 fn shards_come_from_the_scheduler_environment() {
     let tmp = TempDir::new("envshard");
-    let file = write_campaign(tmp.path(), &CAMPAIGN.replace("trials = 5000", "trials = 300"));
+    let file = write_campaign(tmp.path(), &campaign(300));
     let out = tmp.path().join("out");
     for k in 0..3 {
         let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
@@ -101,7 +86,7 @@ fn shards_come_from_the_scheduler_environment() {
 #[test]
 fn merge_refuses_missing_foreign_and_truncated_shards() {
     let tmp = TempDir::new("mergebad");
-    let small = CAMPAIGN.replace("trials = 5000", "trials = 200");
+    let small = campaign(200);
     let file = write_campaign(tmp.path(), &small);
     let out = tmp.path().join("out");
     // Missing: only shards 0 and 2 of 3.
@@ -139,6 +124,29 @@ fn merge_refuses_missing_foreign_and_truncated_shards() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
+#[test]
+fn rewriting_a_shard_removes_the_merged_table() {
+    let tmp = TempDir::new("restale");
+    let file = write_campaign(tmp.path(), &campaign(90));
+    let out = tmp.path().join("out");
+    for k in 0..2 {
+        run_ok(&file, &out, &["--shard", &format!("{k}/2")]);
+    }
+    let o = crosswind(&["merge", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let merged = bytes(&out.join("trials.parquet"));
+    assert!(out.join("campaign.toml").exists() && out.join("summary.parquet").exists());
+    // Redoing a shard invalidates the merge: the analysis commands read the
+    // shards again (and agree), and a new merge gives the same table.
+    run_ok(&file, &out, &["--shard", "1/2", "--force"]);
+    assert!(!out.join("trials.parquet").exists() && !out.join("summary.parquet").exists());
+    let o = crosswind(&["summarize", out.to_str().unwrap()]);
+    assert!(o.status.success() && stdout(&o).contains("aogl"), "{}", stderr(&o));
+    let o = crosswind(&["merge", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(bytes(&out.join("trials.parquet")), merged);
+}
+
 /// Starts a run, kills it once `waves` parts are saved, returns the partial folder.
 fn kill_after_parts(file: &str, out: &Path, waves: usize, signal: &str) -> std::process::Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_crosswind"))
@@ -168,7 +176,7 @@ fn kill_after_parts(file: &str, out: &Path, waves: usize, signal: &str) -> std::
 fn resume_after_a_kill_equals_an_uninterrupted_run() {
     let tmp = TempDir::new("resume");
     // Three waves of 4096 trials; killed after the first is saved.
-    let file = write_campaign(tmp.path(), &CAMPAIGN.replace("trials = 5000", "trials = 10000"));
+    let file = write_campaign(tmp.path(), &campaign(10000));
     let full = tmp.path().join("full");
     run_ok(&file, &full, &[]);
     let out = tmp.path().join("out");
@@ -185,7 +193,7 @@ fn resume_after_a_kill_equals_an_uninterrupted_run() {
 #[test]
 fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
     let tmp = TempDir::new("sigint");
-    let file = write_campaign(tmp.path(), &CAMPAIGN.replace("trials = 5000", "trials = 20000"));
+    let file = write_campaign(tmp.path(), &campaign(20000));
     let out = tmp.path().join("out");
     let o = kill_after_parts(&file, &out, 1, "-INT");
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));

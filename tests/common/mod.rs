@@ -36,6 +36,38 @@ impl Drop for TempDir {
     }
 }
 
+/// A short campaign of AOGL and NLGL on a line with the paper's vehicle
+/// (`sample` holds the `[sample]` table's lines): the end-to-end fixtures
+/// vary it by text replacement, so its lines are `key = value` as written.
+pub fn line_campaign(name: &str, seed: u64, trials: u64, angle_deg: f64, sample: &str) -> String {
+    format!(
+        r#"name = "{name}"
+seed = {seed}
+trials = {trials}
+duration_s = 2.0
+dt_s = 0.01
+band_m = 4.0
+
+[vehicle]
+airspeed_mps = 25.0
+min_turn_radius_m = 75.0
+
+[path]
+type = "line"
+angle_deg = {angle_deg:?}
+
+[[law]]
+law = "aogl"
+
+[[law]]
+law = "nlgl"
+
+[sample]
+{sample}
+"#
+    )
+}
+
 /// Runs the built `crosswind` binary from the workspace root.
 pub fn crosswind(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_crosswind"))

@@ -205,6 +205,15 @@ fn run_shard(
         .map_err(io)?;
     let _ = std::fs::remove_file(partial.join(RUN_FILE));
     let _ = std::fs::remove_file(partial.join(CAMPAIGN_FILE));
+    // A merged table no longer describes the shards once one is rewritten:
+    // remove it first, so that the analysis commands read the shards until
+    // `merge` is run again (a run can never leave a stale merge behind).
+    for merged in [TRIALS_FILE, SUMMARY_FILE] {
+        match std::fs::remove_file(out_dir.join(merged)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
+            _ => {}
+        }
+    }
     replace_dir(&partial, &shard_dir).map_err(io)?;
     Ok(RunReport {
         out_dir: shard_dir,
@@ -446,13 +455,15 @@ pub fn verify_shards(dir: &Path) -> Result<VerifiedShards, CliError> {
 pub fn merge(dir: &Path) -> Result<MergeReport, CliError> {
     let VerifiedShards { campaign, text, parts: sources } = verify_shards(dir)?;
     let count = sources.len() as u64;
+    // campaign.toml first: once trials.parquet exists, replay and report
+    // read the result as a single run and need it beside the table.
+    parts::write_atomic(&dir.join(CAMPAIGN_FILE), text.as_bytes()).map_err(io)?;
     let rows = write_merged(&campaign, &sources, 0..campaign.trials, &dir.join(TRIALS_FILE)).map_err(io)?;
     let law_order: Vec<String> = campaign.laws.iter().map(|l| l.label.clone()).collect();
     let summary = summary::summarize(&dir.join(TRIALS_FILE), &law_order).map_err(io)?;
     let tmp = parts::tmp_path(&dir.join(SUMMARY_FILE));
     summary::write_summary(&tmp, &summary).map_err(io)?;
     std::fs::rename(&tmp, dir.join(SUMMARY_FILE)).map_err(io)?;
-    parts::write_atomic(&dir.join(CAMPAIGN_FILE), text.as_bytes()).map_err(io)?;
     Ok(MergeReport { shards: count, rows, summary })
 }
 
