@@ -122,7 +122,7 @@ pub fn main() -> Result<(), CliError> {
     match cli.command {
         Command::Paper { json, out_dir, no_figures } => {
             let rows = crate::paper_cmd::run(if no_figures { None } else { Some(&out_dir) }, json.as_deref())?;
-            print!("{}", crate::paper_cmd::format_rows(&rows));
+            print!("{}", crate::paper_cmd::table(&rows).plain());
             let bad: Vec<_> = rows.iter().filter(|r| !r.within_tolerance).collect();
             let strict = rows.iter().filter(|r| r.within_five_percent).count();
             println!(

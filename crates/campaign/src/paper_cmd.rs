@@ -2,6 +2,7 @@
 //! like its Figs. 3–6, and a report.
 
 use crate::plot::{self, Chart, GREY, PALETTE, Series};
+use crate::table::Table;
 use anyhow::{Context, Result};
 use crosswind_core::{PathGeometry, Vec2};
 use crosswind_sim::paper::{self, PaperLaw, PaperPath, PaperScenario};
@@ -64,66 +65,38 @@ fn run_all() -> Vec<Run> {
     runs
 }
 
-/// The table as text.
-pub fn format_rows(rows: &[PaperRow]) -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "{:<6} {:<6} {:>5} {:<5} {:>9} {:>12} {:>8}  {:<13} verdict",
-        "figure", "path", "wind", "law", "paper m", "crosswind m", "diff", "accepted"
-    );
-    for r in rows {
-        let verdict = match (r.within_tolerance, r.within_five_percent) {
-            _ if r.figure == "5" && r.law == "aogl" && r.within_tolerance => "ok (text 4.2, plot 4.8)",
-            (true, true) => "ok",
-            (true, false) => "ok (printed precision)",
-            _ => "OUT OF TOLERANCE",
-        };
-        let _ = writeln!(
-            out,
-            "{:<6} {:<6} {:>4.2}v {:<5} {:>9.1} {:>12.3} {:>+7.1}%  [{:>4.2}, {:>5.2}] {}",
-            r.figure,
-            r.path,
-            r.wind_fraction,
-            r.law,
-            r.paper_max_error_m,
-            r.max_error_m,
-            100.0 * r.relative_difference,
-            r.tolerance_m.0,
-            r.tolerance_m.1,
-            verdict
-        );
+/// One verdict per row, in the terminal and in the report alike.
+fn verdict(r: &PaperRow) -> &'static str {
+    match (r.within_tolerance, r.within_five_percent) {
+        _ if r.figure == "5" && r.law == "aogl" && r.within_tolerance => "ok: within 4.2–4.9 m (text vs. plot)",
+        (true, true) => "ok: within ±5 %",
+        (true, false) => "ok: within the printed precision",
+        _ => "OUT OF TOLERANCE",
     }
-    out
 }
 
-fn markdown_table(rows: &[PaperRow]) -> String {
-    let mut out = String::from(
-        "| Figure | Path | Wind | Law | Paper max error [m] | crosswind max error [m] | Difference | Accepted range [m] | Verdict |\n|---|---|---|---|---|---|---|---|---|\n",
-    );
+/// The comparison with the paper, one row per scenario and law.
+pub fn table(rows: &[PaperRow]) -> Table {
+    let mut t = Table::new(
+        "Maximum position error: crosswind against the paper",
+        &["figure", "path", "law", "wind", "paper [m]", "crosswind [m]", "difference", "accepted [m]", "verdict"],
+        3,
+    )
+    .with_trailing_labels(1);
     for r in rows {
-        let verdict = match (r.within_tolerance, r.within_five_percent) {
-            _ if r.figure == "5" && r.law == "aogl" && r.within_tolerance => "within 4.2–4.9 m (text vs. plot)",
-            (true, true) => "within ±5 %",
-            (true, false) => "within printed precision only",
-            _ => "**out of tolerance**",
-        };
-        let _ = writeln!(
-            out,
-            "| {} | {} | {:.2}v | {} | {} | {:.3} | {:+.1} % | {:.2}–{:.2} | {} |",
-            r.figure,
-            r.path,
-            r.wind_fraction,
-            r.law.to_uppercase(),
-            r.paper_max_error_m,
-            r.max_error_m,
-            100.0 * r.relative_difference,
-            r.tolerance_m.0,
-            r.tolerance_m.1,
-            verdict
-        );
+        t.push(vec![
+            r.figure.clone(),
+            r.path.clone(),
+            r.law.clone(),
+            format!("{:.2}v", r.wind_fraction),
+            r.paper_max_error_m.to_string(), // as printed: "2" is not "2.0"
+            format!("{:.3}", r.max_error_m),
+            format!("{:+.1} %", 100.0 * r.relative_difference),
+            format!("{:.2}–{:.2}", r.tolerance_m.0, r.tolerance_m.1),
+            verdict(r).to_string(),
+        ]);
     }
-    out
+    t
 }
 
 fn law_color(law: PaperLaw) -> plotters::style::RGBColor {
@@ -287,7 +260,7 @@ pub fn run(out_dir: Option<&Path>, json: Option<&Path>) -> Result<Vec<PaperRow>>
         md.push_str("AOGL (eq. 29) against NLGL (Park, Deyst & How 2007) on the paper's eight scenarios.\n\n");
         md.push_str("Regenerate with `cargo run --release -p crosswind-campaign -- paper` (writes this folder).\n\n");
         md.push_str("## Maximum position error\n\n");
-        md.push_str(&markdown_table(&rows));
+        md.push_str(&table(&rows).markdown());
         let strict = rows.iter().filter(|r| r.within_five_percent).count();
         let _ = writeln!(
             md,

@@ -3,13 +3,15 @@
 //! disagree about what a summary says.
 
 /// A titled table of preformatted cells. The first `label_columns` columns
-/// are labels (left-aligned); the rest are numbers (right-aligned).
+/// and the last `trailing_label_columns` are labels (left-aligned); the rest
+/// are numbers (right-aligned).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
     pub title: String,
     pub header: Vec<String>,
     pub rows: Vec<Vec<String>>,
     pub label_columns: usize,
+    pub trailing_label_columns: usize,
 }
 
 impl Table {
@@ -19,7 +21,18 @@ impl Table {
             header: header.iter().map(|h| h.to_string()).collect(),
             rows: vec![],
             label_columns,
+            trailing_label_columns: 0,
         }
+    }
+
+    /// Makes the last `n` columns labels too (a verdict after the numbers).
+    pub fn with_trailing_labels(mut self, n: usize) -> Self {
+        self.trailing_label_columns = n;
+        self
+    }
+
+    fn is_label(&self, k: usize) -> bool {
+        k < self.label_columns || k + self.trailing_label_columns >= self.header.len()
     }
 
     pub fn push(&mut self, row: Vec<String>) {
@@ -46,7 +59,7 @@ impl Table {
                     s.push_str("  ");
                 }
                 let pad = " ".repeat(widths[k] - c.chars().count());
-                if k < self.label_columns {
+                if self.is_label(k) {
                     s.push_str(c);
                     s.push_str(&pad);
                 } else {
@@ -70,7 +83,7 @@ impl Table {
         let mut out = format!("**{}**\n\n", self.title);
         out.push_str(&row(&self.header));
         let rule: Vec<String> =
-            (0..self.header.len()).map(|k| if k < self.label_columns { "---" } else { "---:" }.to_string()).collect();
+            (0..self.header.len()).map(|k| if self.is_label(k) { "---" } else { "---:" }.to_string()).collect();
         out.push_str(&format!("|{}|\n", rule.join("|")));
         for r in &self.rows {
             out.push_str(&row(r));
@@ -106,5 +119,16 @@ mod tests {
         assert!(md.starts_with("**Peaks**\n\n| law | trials | p95 |\n|---|---:|---:|\n"), "{md}");
         assert!(md.contains("| vector_field | 3 | 12.5 |\n"), "{md}");
         assert_eq!(md.lines().filter(|l| l.starts_with('|')).count(), 4);
+    }
+
+    #[test]
+    fn trailing_labels_are_left_aligned() {
+        let mut t = Table::new("Rows", &["law", "p95", "verdict"], 1).with_trailing_labels(1);
+        t.push(vec!["aogl".into(), "7.996".into(), "ok".into()]);
+        t.push(vec!["nlgl".into(), "12.5".into(), "out of range".into()]);
+        let text = t.plain();
+        assert_eq!(text.lines().nth(2), Some("aogl  7.996  ok"));
+        assert_eq!(text.lines().nth(3), Some("nlgl   12.5  out of range"));
+        assert!(t.markdown().contains("|---|---:|---|\n"), "{}", t.markdown());
     }
 }

@@ -29,16 +29,13 @@ fn run<L: GuidanceLaw>(law: &mut L) -> f64 {
     simulate(&cfg, VehicleParams::paper(), &path, law, &mut wind, init, &mut NoRecord).peak_abs_error_m
 }
 
-#[divan::bench]
-fn aogl(b: divan::Bencher) {
-    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Aogl::default())));
+/// Every law with its default parameters (L1: the PX4 preset).
+#[divan::bench(types = [Aogl, Nlgl, Carrot, Plos, VectorField, L1, Npfg])]
+fn law<L: GuidanceLaw + Default>(b: divan::Bencher) {
+    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut L::default())));
 }
 
-#[divan::bench]
-fn nlgl(b: divan::Bencher) {
-    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Nlgl::default())));
-}
-
+/// LQR has no default weights: q11 = 1, q22 = 5, r = 1 here.
 #[divan::bench]
 fn lqr(b: divan::Bencher) {
     let law = Lqr::new(1.0, 5.0, 1.0).unwrap();
@@ -46,33 +43,8 @@ fn lqr(b: divan::Bencher) {
 }
 
 #[divan::bench]
-fn carrot(b: divan::Bencher) {
-    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Carrot::default())));
-}
-
-#[divan::bench]
-fn plos(b: divan::Bencher) {
-    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Plos::default())));
-}
-
-#[divan::bench]
-fn vector_field(b: divan::Bencher) {
-    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut VectorField::default())));
-}
-
-#[divan::bench]
-fn l1_px4(b: divan::Bencher) {
-    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut L1::from_preset(L1Preset::Px4))));
-}
-
-#[divan::bench]
 fn l1_ardupilot(b: divan::Bencher) {
     b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut L1::from_preset(L1Preset::Ardupilot))));
-}
-
-#[divan::bench]
-fn npfg(b: divan::Bencher) {
-    b.counter(ItemsCount::new(STEPS)).bench(|| run(divan::black_box(&mut Npfg::default())));
 }
 
 fn run_lanes<L: GuidanceLaw + Clone, const N: usize>(law: &L) -> f64 {

@@ -301,6 +301,17 @@ mod tests {
         Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap())
     }
 
+    /// The paper's vehicle in calm air.
+    fn fly_calm(
+        cfg: &SimConfig,
+        path: &Path,
+        law: &mut dyn GuidanceLaw,
+        init: InitialState,
+        observer: &mut dyn Observer,
+    ) -> TrialMetrics {
+        simulate(cfg, VehicleParams::paper(), path, law, &mut ConstantWind::calm(), init, observer)
+    }
+
     /// A law that always asks for the same command.
     struct Constant(f64);
     impl GuidanceLaw for Constant {
@@ -316,15 +327,7 @@ mod tests {
     fn on_path_in_calm_air_nothing_happens() {
         let cfg = SimConfig::new(0.01, 20.0, 4.0).unwrap();
         let init = InitialState { position_m: Vec2::ZERO, heading_rad: FRAC_PI_4 };
-        let m = simulate(
-            &cfg,
-            VehicleParams::paper(),
-            &line(),
-            &mut Aogl::default(),
-            &mut ConstantWind::calm(),
-            init,
-            &mut NoRecord,
-        );
+        let m = fly_calm(&cfg, &line(), &mut Aogl::default(), init, &mut NoRecord);
         assert!(m.peak_abs_error_m < 1e-12);
         assert!(m.effort_u2 < 1e-20);
         assert_eq!(m.status, TrialStatus::Ok);
@@ -338,15 +341,7 @@ mod tests {
         let cfg = SimConfig::new(0.01, 1.0, 4.0).unwrap();
         let init = InitialState { position_m: Vec2::ZERO, heading_rad: 0.0 };
         let path = Path::Line(Line::new(Vec2::ZERO, 0.0).unwrap());
-        let m = simulate(
-            &cfg,
-            VehicleParams::paper(),
-            &path,
-            &mut Constant(20.0),
-            &mut ConstantWind::calm(),
-            init,
-            &mut NoRecord,
-        );
+        let m = fly_calm(&cfg, &path, &mut Constant(20.0), init, &mut NoRecord);
         assert_eq!(m.saturated_fraction, 1.0);
         let umax = VehicleParams::paper().u_max_mps2();
         assert!((m.effort_u2 - umax * umax).abs() < 1e-9);
@@ -359,15 +354,7 @@ mod tests {
     fn divergence_stops_the_trial() {
         let cfg = SimConfig::new(0.01, 1000.0, 4.0).unwrap().with_divergence_limit(100.0).unwrap();
         let init = InitialState { position_m: Vec2::ZERO, heading_rad: FRAC_PI_4 + 1.0 };
-        let m = simulate(
-            &cfg,
-            VehicleParams::paper(),
-            &line(),
-            &mut Constant(0.0),
-            &mut ConstantWind::calm(),
-            init,
-            &mut NoRecord,
-        );
+        let m = fly_calm(&cfg, &line(), &mut Constant(0.0), init, &mut NoRecord);
         assert_eq!(m.status, TrialStatus::Diverged);
         assert!(m.simulated_s < 10.0);
     }
@@ -377,24 +364,8 @@ mod tests {
         let cfg = SimConfig::new(0.01, 2.0, 4.0).unwrap();
         let init = InitialState { position_m: Vec2::new(0.0, 10.0), heading_rad: FRAC_PI_4 };
         let mut rec = TimeSeries::new(1);
-        let a = simulate(
-            &cfg,
-            VehicleParams::paper(),
-            &line(),
-            &mut Nlgl::default(),
-            &mut ConstantWind::calm(),
-            init,
-            &mut rec,
-        );
-        let b = simulate(
-            &cfg,
-            VehicleParams::paper(),
-            &line(),
-            &mut Nlgl::default(),
-            &mut ConstantWind::calm(),
-            init,
-            &mut NoRecord,
-        );
+        let a = fly_calm(&cfg, &line(), &mut Nlgl::default(), init, &mut rec);
+        let b = fly_calm(&cfg, &line(), &mut Nlgl::default(), init, &mut NoRecord);
         assert_eq!(rec.samples.len(), 200);
         assert_eq!(a, b, "recording must not change the result");
         let peak = rec.samples.iter().map(|s| s.cross_track_m.abs()).fold(0.0, f64::max);
@@ -406,15 +377,7 @@ mod tests {
         let path = Path::Orbit(Orbit::new(Vec2::ZERO, 250.0, OrbitDirection::CounterClockwise).unwrap());
         let cfg = SimConfig::new(0.01, 120.0, 4.0).unwrap();
         let init = InitialState { position_m: Vec2::new(280.0, 0.0), heading_rad: std::f64::consts::FRAC_PI_2 };
-        let nlgl = simulate(
-            &cfg,
-            VehicleParams::paper(),
-            &path,
-            &mut Nlgl::default(),
-            &mut ConstantWind::calm(),
-            init,
-            &mut NoRecord,
-        );
+        let nlgl = fly_calm(&cfg, &path, &mut Nlgl::default(), init, &mut NoRecord);
         assert_eq!(nlgl.status, TrialStatus::Ok);
         assert!(nlgl.final_abs_error_m < 0.5, "{nlgl:?}");
         // AOGL has no curvature feed-forward: it settles where q1·d supplies the
@@ -425,15 +388,7 @@ mod tests {
         for _ in 0..100 {
             d = -(625.0 / (250.0 - d)) / (4.0 / (4.0 - d)).sqrt();
         }
-        let aogl = simulate(
-            &cfg,
-            VehicleParams::paper(),
-            &path,
-            &mut Aogl::default(),
-            &mut ConstantWind::calm(),
-            init,
-            &mut NoRecord,
-        );
+        let aogl = fly_calm(&cfg, &path, &mut Aogl::default(), init, &mut NoRecord);
         assert_eq!(aogl.status, TrialStatus::Ok);
         assert!((aogl.final_abs_error_m - d.abs()).abs() < 0.01, "{aogl:?} vs {d}");
     }

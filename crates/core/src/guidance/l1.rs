@@ -357,7 +357,7 @@ impl GuidanceLaw for L1 {
 #[allow(clippy::approx_constant)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{awkward_values, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
     use crate::path::{Line, OrbitDirection};
     use std::f64::consts::FRAC_PI_4;
 
@@ -648,7 +648,6 @@ mod tests {
             orbit(OrbitDirection::Clockwise),
             Path::Orbit(Orbit::new(Vec2::new(3.0, -2.0), 50.0, OrbitDirection::CounterClockwise).unwrap()),
         ];
-        let vals = awkward_values();
         let mut laws = vec![];
         for preset in [L1Preset::Px4, L1Preset::Ardupilot] {
             for (air, fwd) in [(false, false), (true, false), (false, true), (true, true)] {
@@ -656,22 +655,8 @@ mod tests {
             }
         }
         for law in &mut laws {
+            assert_finite_on_awkward_inputs(law, &paths, 0.5);
             for path in &paths {
-                for (i, &x) in vals.iter().enumerate() {
-                    let y = vals[(i * 7 + 3) % vals.len()];
-                    let dt = vals[(i * 5 + 1) % vals.len()];
-                    for &wind in &[0.0, 30.0, -1e5] {
-                        for &v in &[0.0, 25.0] {
-                            let mut inp = input_at(path, Vec2::new(x, y), x, v, Vec2::new(wind, 0.5 * wind));
-                            inp.dt_s = dt;
-                            if !inp.ground_velocity_mps.is_finite() || !inp.frame.cross_track_m.is_finite() {
-                                continue;
-                            }
-                            let u = law.command(&inp);
-                            assert!(u.is_finite(), "{:?} p = ({x}, {y}) v = {v} w = {wind}", law.preset());
-                        }
-                    }
-                }
                 law.reset();
                 // Zero ground speed (wind cancels airspeed), exactly on the path and at the centre.
                 for p in [Vec2::ZERO, Vec2::new(3.0, -2.0), Vec2::new(250.0, 0.0)] {

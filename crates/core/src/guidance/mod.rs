@@ -137,6 +137,34 @@ pub(crate) mod test_support {
         }
     }
 
+    /// The sweep behind every law's `finite_for_every_finite_input` test:
+    /// each awkward position (x, y) with heading x, airspeed 0 and 25 m/s,
+    /// winds (w, `wind_cross_ratio`·w) for w in {0, 30, −1e5} and an awkward
+    /// update interval. Inputs whose own geometry overflows are skipped; for
+    /// the rest the command, and any airspeed command, must be finite.
+    pub fn assert_finite_on_awkward_inputs(law: &mut dyn GuidanceLaw, paths: &[Path], wind_cross_ratio: f64) {
+        let vals = awkward_values();
+        for path in paths {
+            for (i, &x) in vals.iter().enumerate() {
+                let y = vals[(i * 7 + 3) % vals.len()];
+                let dt = vals[(i * 5 + 1) % vals.len()];
+                for &wind in &[0.0, 30.0, -1e5] {
+                    for &v in &[0.0, 25.0] {
+                        let mut inp = input_at(path, Vec2::new(x, y), x, v, Vec2::new(wind, wind_cross_ratio * wind));
+                        inp.dt_s = dt;
+                        if !inp.ground_velocity_mps.is_finite() || !inp.frame.cross_track_m.is_finite() {
+                            continue;
+                        }
+                        let u = law.command(&inp);
+                        let at = format!("{} on {path:?}: p = ({x}, {y}) v = {v} w = {wind} dt = {dt}", law.name());
+                        assert!(u.is_finite(), "{at}: u = {u}");
+                        assert!(law.airspeed_command_mps().is_none_or(f64::is_finite), "{at}: airspeed command");
+                    }
+                }
+            }
+        }
+    }
+
     /// A deterministic stream of awkward but finite numbers for property tests.
     pub fn awkward_values() -> Vec<f64> {
         let mut v = vec![

@@ -119,7 +119,7 @@ impl GuidanceLaw for Nlgl {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{awkward_values, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
     use crate::path::{Line, Orbit, OrbitDirection, Path};
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
@@ -214,22 +214,8 @@ mod tests {
             Path::Orbit(Orbit::new(Vec2::ZERO, 250.0, OrbitDirection::Clockwise).unwrap()),
             Path::Orbit(Orbit::new(Vec2::ZERO, 50.0, OrbitDirection::CounterClockwise).unwrap()),
         ];
-        let vals = awkward_values();
         let mut law = Nlgl::default();
-        for path in &paths {
-            for (i, &x) in vals.iter().enumerate() {
-                let y = vals[(i * 7 + 3) % vals.len()];
-                for &wind in &[0.0, 30.0, -1e5] {
-                    for &v in &[0.0, 25.0] {
-                        let inp = input_at(path, Vec2::new(x, y), x, v, Vec2::new(wind, 0.0));
-                        if !inp.ground_velocity_mps.is_finite() || !inp.frame.cross_track_m.is_finite() {
-                            continue;
-                        }
-                        assert!(law.command(&inp).is_finite(), "p = ({x}, {y}) v = {v} w = {wind}");
-                    }
-                }
-            }
-        }
+        assert_finite_on_awkward_inputs(&mut law, &paths, 0.0);
         // Zero ground speed (wind cancels airspeed exactly): no direction, no command.
         let path = line();
         let inp = input_at(&path, Vec2::new(1.0, 0.0), 0.0, 10.0, Vec2::new(-10.0, 0.0));

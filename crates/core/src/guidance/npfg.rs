@@ -591,7 +591,7 @@ impl GuidanceLaw for Npfg {
 mod tests {
     use super::*;
     use crate::guidance::l1::{L1, L1Preset};
-    use crate::guidance::test_support::{awkward_values, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
     use crate::path::{Line, Orbit, OrbitDirection};
     use crate::vec2::wrap_pi;
     use std::f64::consts::{FRAC_PI_4, TAU};
@@ -969,7 +969,6 @@ mod tests {
             Path::Orbit(Orbit::new(Vec2::new(3.0, -2.0), 50.0, OrbitDirection::CounterClockwise).unwrap()),
             Path::Orbit(Orbit::new(Vec2::ZERO, 0.1, OrbitDirection::Clockwise).unwrap()),
         ];
-        let vals = awkward_values();
         let laws = [
             Npfg::default(),
             with(|p| p.heading_reference = HeadingReference::AirspeedReference),
@@ -983,21 +982,8 @@ mod tests {
             with(|p| p.roll_time_constant_s = 0.0),
         ];
         for mut law in laws {
+            assert_finite_on_awkward_inputs(&mut law, &paths, -0.3);
             for path in &paths {
-                for (i, &x) in vals.iter().enumerate() {
-                    let y = vals[(i * 7 + 3) % vals.len()];
-                    for &wind in &[0.0, 30.0, -1e5] {
-                        for &v in &[0.0, 25.0] {
-                            let inp = input_at(path, Vec2::new(x, y), x, v, Vec2::new(wind, -0.3 * wind));
-                            if !inp.ground_velocity_mps.is_finite() || !inp.frame.cross_track_m.is_finite() {
-                                continue;
-                            }
-                            let u = law.command(&inp);
-                            assert!(u.is_finite(), "p = ({x}, {y}) v = {v} w = {wind}");
-                            assert!(law.airspeed_command_mps().unwrap().is_finite());
-                        }
-                    }
-                }
                 // Zero ground speed, on the path and at the centre; wind above airspeed.
                 for p in [Vec2::ZERO, Vec2::new(3.0, -2.0), Vec2::new(250.0, 0.0), Vec2::new(0.05, 0.0)] {
                     for (v, wind) in [

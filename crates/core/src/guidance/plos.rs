@@ -183,7 +183,7 @@ impl GuidanceLaw for Plos {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{awkward_values, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
     use crate::path::{Line, Orbit, OrbitDirection};
     use crate::vec2::Vec2;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
@@ -275,23 +275,9 @@ mod tests {
             Path::Orbit(Orbit::new(Vec2::ZERO, 250.0, OrbitDirection::Clockwise).unwrap()),
             Path::Orbit(Orbit::new(Vec2::ZERO, 50.0, OrbitDirection::CounterClockwise).unwrap()),
         ];
-        let vals = awkward_values();
         let laws = [Plos::default(), Plos::new(PlosGains::LINE, PlosGains::ORBIT, 1e-9, SpeedReference::Air).unwrap()];
         for mut law in laws {
-            for path in &paths {
-                for (i, &x) in vals.iter().enumerate() {
-                    let y = vals[(i * 7 + 3) % vals.len()];
-                    for &wind in &[0.0, 30.0, -1e5] {
-                        for &v in &[0.0, 25.0] {
-                            let inp = input_at(path, Vec2::new(x, y), x, v, Vec2::new(wind, 0.0));
-                            if !inp.ground_velocity_mps.is_finite() || !inp.frame.cross_track_m.is_finite() {
-                                continue;
-                            }
-                            assert!(law.command(&inp).is_finite(), "p = ({x}, {y}) v = {v} w = {wind}");
-                        }
-                    }
-                }
-            }
+            assert_finite_on_awkward_inputs(&mut law, &paths, 0.0);
         }
         let path = line();
         // Zero ground speed: the ground form commands 0.

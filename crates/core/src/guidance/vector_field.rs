@@ -166,7 +166,7 @@ impl GuidanceLaw for VectorField {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{awkward_values, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
     use crate::path::{Line, Orbit, OrbitDirection};
     use crate::vec2::Vec2;
     use std::f64::consts::{FRAC_PI_4, PI};
@@ -333,22 +333,8 @@ mod tests {
             orbit(OrbitDirection::Clockwise),
             Path::Orbit(Orbit::new(Vec2::ZERO, 50.0, OrbitDirection::CounterClockwise).unwrap()),
         ];
-        let vals = awkward_values();
         let mut law = VectorField::default();
-        for path in &paths {
-            for (i, &x) in vals.iter().enumerate() {
-                let y = vals[(i * 7 + 3) % vals.len()];
-                for &wind in &[0.0, 30.0, -1e5] {
-                    for &v in &[0.0, 25.0] {
-                        let inp = input_at(path, Vec2::new(x, y), x, v, Vec2::new(wind, 0.0));
-                        if !inp.ground_velocity_mps.is_finite() || !inp.frame.cross_track_m.is_finite() {
-                            continue;
-                        }
-                        assert!(law.command(&inp).is_finite(), "p = ({x}, {y}) v = {v} w = {wind}");
-                    }
-                }
-            }
-        }
+        assert_finite_on_awkward_inputs(&mut law, &paths, 0.0);
         // At the centre of the orbit: ϕ = 0 by the orbit's convention, a finite command.
         let path = orbit(OrbitDirection::CounterClockwise);
         let inp = input_at(&path, Vec2::ZERO, 2.0, 25.0, Vec2::ZERO);

@@ -353,13 +353,7 @@ mod tests {
     fn stationary_covariance_is_a_fixed_point_of_the_discrete_map() {
         // P = Φ·P·Φᵀ + Q_d with P = diag(τ³/4, τ/4): the stationary start stays stationary.
         for dt in [0.001, 0.01, 0.1, 3.0] {
-            let p = DrydenParams {
-                sigma_u_mps: 1.5,
-                sigma_v_mps: 1.5,
-                length_u_m: 100.0,
-                length_v_m: 100.0,
-                airspeed_mps: 20.0,
-            };
+            let p = equal_scales();
             let d = DrydenDiscretisation::new(&p, dt);
             let pd = [d.x_sd[0] * d.x_sd[0], d.x_sd[1] * d.x_sd[1]];
             let f = d.phi;
@@ -380,15 +374,15 @@ mod tests {
         }
     }
 
+    /// σ = 1.5 m/s and L = 100 m on both axes at 20 m/s: the two filters'
+    /// time constants (5 s) are far above every step tested.
+    fn equal_scales() -> DrydenParams {
+        DrydenParams { sigma_u_mps: 1.5, sigma_v_mps: 1.5, length_u_m: 100.0, length_v_m: 100.0, airspeed_mps: 20.0 }
+    }
+
     /// Variance and normalised autocorrelation at the given lags (in steps).
     fn statistics(dt: f64, steps: usize, seed: u64, lags: &[usize]) -> [(f64, Vec<f64>); 2] {
-        let p = DrydenParams {
-            sigma_u_mps: 1.5,
-            sigma_v_mps: 1.5,
-            length_u_m: 100.0,
-            length_v_m: 100.0,
-            airspeed_mps: 20.0,
-        };
+        let p = equal_scales();
         let mut t =
             DrydenTurbulence::new(p, dt, 0.0, SplitMixGaussian::new(seed), SplitMixGaussian::new(seed ^ 0xABCD))
                 .unwrap();
