@@ -187,9 +187,9 @@ pub fn main() -> Result<(), CliError> {
             }
             if let Some(s) = opts.shard {
                 eprintln!(
-                    "crosswind: shard {s}: {} trials × {} laws in {:.2} s → {} (join the shards with `crosswind merge`)",
-                    report.trials,
-                    report.laws,
+                    "crosswind: shard {s}: {} × {} in {:.2} s → {} (join the shards with `crosswind merge`)",
+                    count(report.trials, "trial"),
+                    count(report.laws as u64, "law"),
                     report.wall_s,
                     report.out_dir.display()
                 );
@@ -197,12 +197,12 @@ pub fn main() -> Result<(), CliError> {
             }
             print!("{}", format_table(&report.summary));
             eprintln!(
-                "crosswind: {} trials × {} laws in {:.2} s ({:.0} trials/s, {} threads) → {}",
-                report.trials,
-                report.laws,
+                "crosswind: {} × {} in {:.2} s ({:.0} trials/s, {}) → {}",
+                count(report.trials, "trial"),
+                count(report.laws as u64, "law"),
                 report.wall_s,
                 report.trials_per_s(),
-                report.threads,
+                count(report.threads as u64, "thread"),
                 report.out_dir.display()
             );
             Ok(())
@@ -261,6 +261,11 @@ pub fn main() -> Result<(), CliError> {
     }
 }
 
+/// "1 law", "2 laws".
+fn count(n: u64, noun: &str) -> String {
+    if n == 1 { format!("1 {noun}") } else { format!("{n} {noun}s") }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -269,5 +274,12 @@ mod tests {
     #[test]
     fn cli_definition_is_consistent() {
         Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn counts_agree_in_number() {
+        assert_eq!(count(1, "thread"), "1 thread");
+        assert_eq!(count(2, "law"), "2 laws");
+        assert_eq!(count(0, "trial"), "0 trials");
     }
 }
