@@ -392,7 +392,7 @@ pub fn tables(s: &Summary) -> Vec<Table> {
                 format!("{:.1} %", 100.0 * c.a_better_fraction),
                 c.a_only_violations.to_string(),
                 c.b_only_violations.to_string(),
-                format!("{:.4}", c.mcnemar_p),
+                format_p(c.mcnemar_p),
             ]);
         }
         out.push(t);
@@ -467,4 +467,22 @@ pub fn run(dir: &Path, by: &[BinSpec], json: Option<&Path>) -> Result<Summary, C
         std::fs::write(j, text).with_context(|| format!("writing {}", j.display())).map_err(CliError::Runtime)?;
     }
     Ok(s)
+}
+
+/// A p-value to four decimals; below that, a bound rather than "0.0000".
+fn format_p(p: f64) -> String {
+    if p < 1e-4 { "< 0.0001".to_string() } else { format!("{p:.4}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiny_p_values_print_as_a_bound() {
+        assert_eq!(format_p(0.0), "< 0.0001");
+        assert_eq!(format_p(3e-7), "< 0.0001");
+        assert_eq!(format_p(0.0001), "0.0001");
+        assert_eq!(format_p(0.04321), "0.0432");
+    }
 }
