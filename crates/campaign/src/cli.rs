@@ -151,9 +151,9 @@ pub fn main() -> Result<(), CliError> {
             let report = runner::merge(&dir)?;
             print!("{}", format_table(&report.summary));
             eprintln!(
-                "crosswind: merged {} shards, {} rows → {}",
-                report.shards,
-                report.rows,
+                "crosswind: merged {}, {} → {}",
+                count(report.shards, "shard"),
+                count(report.rows, "row"),
                 dir.join(runner::TRIALS_FILE).display()
             );
             Ok(())
@@ -183,7 +183,7 @@ pub fn main() -> Result<(), CliError> {
             };
             let report = runner::run(&campaign, &opts)?;
             if report.resumed_trials > 0 {
-                eprintln!("crosswind: resumed: {} trials were already done and verified", report.resumed_trials);
+                eprintln!("crosswind: resumed: {} already done and verified", count(report.resumed_trials, "trial"));
             }
             if let Some(s) = opts.shard {
                 eprintln!(
