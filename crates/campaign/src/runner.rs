@@ -24,7 +24,6 @@ use crate::spec::Campaign;
 use crate::trial::{LANES, TrialResult, run_trial_group};
 use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use polars::prelude::*;
 use rayon::prelude::*;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -305,7 +304,7 @@ fn run_range(
                 let path = part_path(&r);
                 let tmp = parts::tmp_path(&path);
                 let file = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-                ParquetWriter::new(file).finish(&mut frame)?;
+                crate::output::parquet_writer(file, &frame.schema().clone(), vec![]).finish(&mut frame)?;
                 std::fs::rename(&tmp, &path)?;
                 finish_part(campaign, &path, r.clone(), frame.height() as u64, shard.map(|s| (s.index, s.count)))?;
             }

@@ -452,7 +452,7 @@ pub fn write_parquet(path: &Path, s: &Summary) -> anyhow::Result<()> {
     )?;
     let tmp = path.with_extension("parquet.tmp");
     let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-    ParquetWriter::new(file).finish(&mut df)?;
+    crate::output::parquet_writer(file, &df.schema().clone(), vec![]).finish(&mut df)?;
     std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))?;
     Ok(())
 }

@@ -6,6 +6,10 @@
 pub mod summary;
 pub mod trials;
 
+use polars::io::parquet::write::{KeyValueMetadata, ParquetCompression, ParquetWriter};
+use polars::prelude::{CompatLevel, Schema, SchemaExt};
+use std::fs::File;
+
 /// Footer metadata keys of `trials.parquet`.
 pub mod meta {
     pub const CAMPAIGN_TOML: &str = "crosswind.campaign_toml";
@@ -18,3 +22,22 @@ pub mod meta {
 
 /// crosswind's version, as written into every result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// polars' Parquet writer as every crosswind table uses it: zstd, `extra`
+/// footer metadata, and an Arrow schema that every reader can decode.
+///
+/// polars 0.55 records the Arrow schema (footer key `ARROW:schema`) at its
+/// newest compatibility level, where strings are `string_view`; pyarrow 14
+/// and 15 (and the pandas built on them) refuse such a file with
+/// "Unrecognized type: 24". The pages are plain BYTE_ARRAY/UTF8 either way,
+/// so recording the schema at the oldest level (strings as `large_string`)
+/// changes only what readers are told. `tests/interop.sh` reads the tables
+/// with pyarrow 14 and with today's pyarrow, pandas, polars and DuckDB.
+pub fn parquet_writer(file: File, schema: &Schema, extra: Vec<(String, String)>) -> ParquetWriter<File> {
+    let arrow = polars_parquet::write::schema_to_metadata_key(&schema.to_arrow(CompatLevel::oldest()));
+    let mut kv = vec![(arrow.key, arrow.value.unwrap_or_default())];
+    kv.extend(extra);
+    ParquetWriter::new(file)
+        .with_compression(ParquetCompression::Zstd(None))
+        .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
+}

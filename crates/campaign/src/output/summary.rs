@@ -126,7 +126,7 @@ pub fn write_summary(path: &Path, rows: &[LawSummary]) -> Result<()> {
         ],
     )?;
     let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    ParquetWriter::new(file).finish(&mut df)?;
+    super::parquet_writer(file, &df.schema().clone(), vec![]).finish(&mut df)?;
     Ok(())
 }
 

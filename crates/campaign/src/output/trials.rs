@@ -4,7 +4,7 @@ use super::{VERSION, meta};
 use crate::spec::Campaign;
 use crate::trial::TrialResult;
 use anyhow::{Context, Result};
-use polars::io::parquet::write::{BatchedWriter, KeyValueMetadata, ParquetCompression, ParquetWriter};
+use polars::io::parquet::write::BatchedWriter;
 use polars::prelude::*;
 use std::fs::File;
 use std::path::Path;
@@ -300,10 +300,7 @@ impl TrialsWriter {
             (meta::DT_S.to_string(), campaign.sim.dt_s().to_string()),
             (meta::LAWS.to_string(), serde_json::to_string(&labels)?),
         ];
-        let writer = ParquetWriter::new(file)
-            .with_compression(ParquetCompression::Zstd(None))
-            .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
-            .batched(schema)?;
+        let writer = super::parquet_writer(file, schema, kv).batched(schema)?;
         Ok(Self { writer, rows: 0 })
     }
 

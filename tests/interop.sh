@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Opens crosswind's Parquet tables with the tools users analyse them with:
+# today's pyarrow, pandas, polars and DuckDB, and pyarrow 14 with pandas 2.1
+# (the oldest pyarrow still common; it cannot decode polars' string_view
+# schema, see output::parquet_writer). Each is pinned and installed from PyPI
+# into a virtual environment under $HOME/.cache/crosswind-py, reused while
+# its pins are unchanged. tests/interop.py does the checking.
+#
+# Usage: tests/interop.sh PATH/TO/crosswind
+set -euo pipefail
+bin="$(realpath "${1:?usage: tests/interop.sh PATH/TO/crosswind}")"
+cd "$(dirname "$0")/.."
+
+command -v python3 >/dev/null || { echo "INTEROP TEST FAILED: python3 is not installed" >&2; exit 1; }
+cache="${CROSSWIND_PY_CACHE:-$HOME/.cache/crosswind-py}"
+
+# venv_with NAME PIN...: a venv with exactly these pins, built once.
+venv_with() {
+    local dir="$cache/$1"
+    shift
+    if [ "$(cat "$dir/pins" 2>/dev/null)" != "$*" ]; then
+        echo "== installing into $dir: $*"
+        rm -rf "$dir"
+        python3 -m venv "$dir"
+        "$dir/bin/pip" install -q --disable-pip-version-check "$@" \
+            || { echo "INTEROP TEST FAILED: pip could not install $*" >&2; exit 1; }
+        echo "$*" >"$dir/pins"
+    fi
+}
+venv_with current pyarrow==26.0.1 pandas==3.1.2 polars==2.2.0 duckdb==2.0.1
+venv_with pyarrow14 pyarrow==14.0.2 pandas==2.1.4 "numpy<2"
+
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+"$bin" run campaigns/ci-smoke.toml --out "$tmp/single" --no-progress >/dev/null 2>&1
+for k in 0 1 2; do
+    "$bin" run campaigns/ci-smoke.toml --out "$tmp/sharded" --shard "$k/3" --no-progress 2>/dev/null
+done
+"$bin" replay "$tmp/single" --trial 0 >/dev/null
+
+for e in current pyarrow14; do
+    echo "== $e"
+    "$cache/$e/bin/python" tests/interop.py "$tmp/single" "$tmp/sharded" "$tmp/single/replay/trial-0.parquet"
+done
+echo "INTEROP TEST PASSED"
