@@ -145,17 +145,9 @@ impl GuidanceLaw for Carrot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at, line, orbit};
     use crate::path::{Line, Orbit, OrbitDirection};
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-
-    fn line() -> Path {
-        Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap())
-    }
-
-    fn orbit(dir: OrbitDirection) -> Path {
-        Path::Orbit(Orbit::new(Vec2::ZERO, 250.0, dir).unwrap())
-    }
 
     #[test]
     fn default_kappa_respects_the_limit_at_45_degrees() {

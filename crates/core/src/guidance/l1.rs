@@ -357,17 +357,9 @@ impl GuidanceLaw for L1 {
 #[allow(clippy::approx_constant)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at, line, orbit};
     use crate::path::{Line, OrbitDirection};
     use std::f64::consts::FRAC_PI_4;
-
-    fn line() -> Path {
-        Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap())
-    }
-
-    fn orbit(dir: OrbitDirection) -> Path {
-        Path::Orbit(Orbit::new(Vec2::ZERO, 250.0, dir).unwrap())
-    }
 
     /// Left normal of the test line.
     fn left() -> Vec2 {

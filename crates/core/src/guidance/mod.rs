@@ -120,6 +120,16 @@ pub(crate) mod test_support {
     use super::*;
     use crate::path::PathGeometry;
 
+    /// The test line: through the origin, heading 45° (north-east).
+    pub fn line() -> Path {
+        Path::Line(crate::path::Line::new(Vec2::ZERO, std::f64::consts::FRAC_PI_4).unwrap())
+    }
+
+    /// The test orbit: the paper's 250 m loiter about the origin.
+    pub fn orbit(dir: crate::path::OrbitDirection) -> Path {
+        Path::Orbit(crate::path::Orbit::new(Vec2::ZERO, 250.0, dir).unwrap())
+    }
+
     /// Builds an input for a vehicle at `position_m` with heading `psi_rad`,
     /// airspeed `v`, and true (= estimated) wind `wind`.
     pub fn input_at(path: &Path, position_m: Vec2, psi_rad: f64, v: f64, wind: Vec2) -> GuidanceInput<'_> {

@@ -119,13 +119,9 @@ impl GuidanceLaw for Nlgl {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
-    use crate::path::{Line, Orbit, OrbitDirection, Path};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at, line};
+    use crate::path::{Orbit, OrbitDirection, Path};
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
-
-    fn line() -> Path {
-        Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap())
-    }
 
     #[test]
     fn paper_fig3_initial_command() {

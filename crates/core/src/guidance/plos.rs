@@ -183,14 +183,10 @@ impl GuidanceLaw for Plos {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at, line};
     use crate::path::{Line, Orbit, OrbitDirection};
     use crate::vec2::Vec2;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
-
-    fn line() -> Path {
-        Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap())
-    }
 
     #[test]
     fn on_the_line_and_aligned_the_command_is_zero() {

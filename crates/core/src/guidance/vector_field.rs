@@ -166,18 +166,10 @@ impl GuidanceLaw for VectorField {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at};
+    use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at, line, orbit};
     use crate::path::{Line, Orbit, OrbitDirection};
     use crate::vec2::Vec2;
     use std::f64::consts::{FRAC_PI_4, PI};
-
-    fn line() -> Path {
-        Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap())
-    }
-
-    fn orbit(dir: OrbitDirection) -> Path {
-        Path::Orbit(Orbit::new(Vec2::ZERO, 250.0, dir).unwrap())
-    }
 
     #[test]
     fn line_field_is_beard_mclain_in_left_positive_form() {
