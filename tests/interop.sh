@@ -27,8 +27,8 @@ venv_with() {
         echo "$*" >"$dir/pins"
     fi
 }
-venv_with current pyarrow==26.0.1 pandas==3.1.2 polars==2.2.0 duckdb==2.0.1
-venv_with pyarrow14 pyarrow==14.0.2 pandas==2.1.4 "numpy<2"
+venv_with current pyarrow==26.0.1 pandas==3.1.2 polars==2.2.0 duckdb==2.0.1 numpy==2.4.6
+venv_with pyarrow14 pyarrow==14.0.2 pandas==2.1.4 numpy==1.26.4
 
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
