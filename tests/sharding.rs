@@ -129,9 +129,7 @@ fn rewriting_a_shard_removes_the_merged_table() {
     let tmp = TempDir::new("restale");
     let file = write_campaign(tmp.path(), &campaign(90));
     let out = tmp.path().join("out");
-    for k in 0..2 {
-        run_ok(&file, &out, &["--shard", &format!("{k}/2")]);
-    }
+    run_shards(&file, &out, 2);
     let o = crosswind(&["merge", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let merged = bytes(&out.join("trials.parquet"));

@@ -302,10 +302,7 @@ fn run_range(
                 }
                 let mut frame = table.take_frame()?;
                 let path = part_path(&r);
-                let tmp = parts::tmp_path(&path);
-                let file = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-                crate::output::parquet_writer(file, &frame.schema().clone(), vec![]).finish(&mut frame)?;
-                std::fs::rename(&tmp, &path)?;
+                crate::output::write_frame_atomic(&path, &mut frame)?;
                 finish_part(campaign, &path, r.clone(), frame.height() as u64, shard.map(|s| (s.index, s.count)))?;
             }
             Ok(())
@@ -460,9 +457,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CliError> {
     let rows = write_merged(&campaign, &sources, 0..campaign.trials, &dir.join(TRIALS_FILE)).map_err(io)?;
     let law_order: Vec<String> = campaign.laws.iter().map(|l| l.label.clone()).collect();
     let summary = summary::summarize(&dir.join(TRIALS_FILE), &law_order).map_err(io)?;
-    let tmp = parts::tmp_path(&dir.join(SUMMARY_FILE));
-    summary::write_summary(&tmp, &summary).map_err(io)?;
-    std::fs::rename(&tmp, dir.join(SUMMARY_FILE)).map_err(io)?;
+    summary::write_summary(&dir.join(SUMMARY_FILE), &summary).map_err(io)?;
     Ok(MergeReport { shards: count, rows, summary })
 }
 

@@ -13,7 +13,6 @@ use anyhow::{Context, anyhow};
 use crosswind_core::PathGeometry;
 use crosswind_sim::{TimeSeries, TrialMetrics, TrialStatus};
 use polars::prelude::*;
-use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// One law's replay.
@@ -172,11 +171,7 @@ pub fn write_series(path: &Path, replays: &[LawReplay]) -> anyhow::Result<()> {
             Column::new("wind_y_mps".into(), f(&|s| s.wind_mps.y)),
         ],
     )?;
-    let tmp = path.with_extension("parquet.tmp");
-    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-    crate::output::parquet_writer(file, &df.schema().clone(), vec![]).finish(&mut df)?;
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+    crate::output::write_frame_atomic(path, &mut df)
 }
 
 /// The colour of law `k` of the campaign.

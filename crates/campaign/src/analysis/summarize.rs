@@ -10,7 +10,6 @@ use crate::table::Table;
 use anyhow::Context;
 use polars::prelude::*;
 use serde::Serialize;
-use std::fs::File;
 use std::path::Path;
 
 /// Confidence of every interval here.
@@ -450,11 +449,7 @@ pub fn write_parquet(path: &Path, s: &Summary) -> anyhow::Result<()> {
             Column::new("saturated_fraction_mean".into(), f(&|r| r.saturated_fraction_mean)),
         ],
     )?;
-    let tmp = path.with_extension("parquet.tmp");
-    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-    crate::output::parquet_writer(file, &df.schema().clone(), vec![]).finish(&mut df)?;
-    std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))?;
-    Ok(())
+    crate::output::write_frame_atomic(path, &mut df)
 }
 
 /// `crosswind summarize`: prints the tables, replaces `DIR/summary.parquet`,

@@ -6,9 +6,11 @@
 pub mod summary;
 pub mod trials;
 
+use anyhow::{Context, Result};
 use polars::io::parquet::write::{KeyValueMetadata, ParquetCompression, ParquetWriter};
-use polars::prelude::{CompatLevel, Schema, SchemaExt};
+use polars::prelude::{CompatLevel, DataFrame, Schema, SchemaExt};
 use std::fs::File;
+use std::path::Path;
 
 /// Footer metadata keys of `trials.parquet`.
 pub mod meta {
@@ -40,4 +42,14 @@ pub fn parquet_writer(file: File, schema: &Schema, extra: Vec<(String, String)>)
     ParquetWriter::new(file)
         .with_compression(ParquetCompression::Zstd(None))
         .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
+}
+
+/// Writes a whole frame to `path` through [`parquet_writer`], via
+/// `.NAME.tmp` and a rename, so that a reader never sees half a file.
+pub fn write_frame_atomic(path: &Path, df: &mut DataFrame) -> Result<()> {
+    let tmp = crate::parts::tmp_path(path);
+    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    let schema = df.schema().clone();
+    parquet_writer(file, &schema, vec![]).finish(df).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))
 }

@@ -3,9 +3,8 @@
 
 use crate::stats::{clopper_pearson, quantile_linear};
 use crate::table::Table;
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use polars::prelude::*;
-use std::fs::File;
 use std::path::Path;
 
 /// One law's row of the summary.
@@ -103,7 +102,7 @@ pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawS
     Ok(rows)
 }
 
-/// Writes the summary rows as `summary.parquet`.
+/// Writes the summary rows as `summary.parquet` (atomically).
 pub fn write_summary(path: &Path, rows: &[LawSummary]) -> Result<()> {
     let f = |g: fn(&LawSummary) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
     let u = |g: fn(&LawSummary) -> u64| rows.iter().map(g).collect::<Vec<u64>>();
@@ -125,9 +124,7 @@ pub fn write_summary(path: &Path, rows: &[LawSummary]) -> Result<()> {
             Column::new("diverged".into(), u(|r| r.diverged)),
         ],
     )?;
-    let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    super::parquet_writer(file, &df.schema().clone(), vec![]).finish(&mut df)?;
-    Ok(())
+    super::write_frame_atomic(path, &mut df)
 }
 
 /// The summary as an aligned text table (what `crosswind run` prints).
