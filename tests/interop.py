@@ -118,11 +118,10 @@ if duckdb is not None:
             sys.exit(f"FAIL duckdb count {r['law']}")
         close(mean, r["peak_mean_m"], f"duckdb mean {r['law']}", 1e-9)
         close(rate, r["violation_rate"], f"duckdb violation rate {r['law']}", 1e-12)
+    shards = f"read_parquet('{sharded}/shard=*/part.parquet', hive_partitioning = false)"
     diff = con.execute(
-        f"SELECT count(*) FROM ((SELECT * FROM '{trials_file}' EXCEPT ALL "
-        f"SELECT * FROM read_parquet('{sharded}/shard=*/part.parquet', hive_partitioning = false)) UNION ALL "
-        f"(SELECT * FROM read_parquet('{sharded}/shard=*/part.parquet', hive_partitioning = false) EXCEPT ALL "
-        f"SELECT * FROM '{trials_file}'))"
+        f"SELECT count(*) FROM ((SELECT * FROM '{trials_file}' EXCEPT ALL SELECT * FROM {shards}) "
+        f"UNION ALL (SELECT * FROM {shards} EXCEPT ALL SELECT * FROM '{trials_file}'))"
     ).fetchone()[0]
     if diff != 0:
         sys.exit(f"FAIL duckdb: {diff} rows differ between the shards and the single run")
