@@ -1,11 +1,12 @@
 """Reads crosswind's Parquet tables with the Python tools users analyse them with.
 
-Usage: python interop.py SINGLE_DIR SHARDED_DIR REPLAY_FILE
+Usage: python interop.py SINGLE_DIR SHARDED_DIR REPLAY_FILE [--require PKG,PKG...]
 
 SINGLE_DIR is a finished `crosswind run`, SHARDED_DIR the same campaign run
-as shards and not merged, REPLAY_FILE a `crosswind replay` time series. Uses
-whichever of pyarrow, pandas, polars and duckdb are installed (pyarrow is
-required) and checks that each reads the same table, that the summary agrees
+as shards and not merged, REPLAY_FILE a `crosswind replay` time series.
+pyarrow is always required; `--require` names the other readers (pandas,
+polars, duckdb) that this environment must have: one of them failing to
+import is a failure, never a silent skip. Checks that each reads the same table, that the summary agrees
 with the trials it summarises, and that the shards are the single run.
 Exits non-zero on the first disagreement.
 """
@@ -19,9 +20,27 @@ import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
 single, sharded, replay = sys.argv[1:4]
+required = set()
+if len(sys.argv) > 4:
+    if len(sys.argv) != 6 or sys.argv[4] != "--require":
+        sys.exit("usage: interop.py SINGLE_DIR SHARDED_DIR REPLAY_FILE [--require PKG,PKG...]")
+    required = set(sys.argv[5].split(","))
+    unknown = required - {"pandas", "polars", "duckdb"}
+    if unknown:
+        sys.exit(f"FAIL --require: unknown readers {sorted(unknown)}")
 trials_file = f"{single}/trials.parquet"
 summary_file = f"{single}/summary.parquet"
 checked = []
+
+
+def optional(name):
+    """The module, or None when this environment does not list it in --require."""
+    try:
+        return __import__(name)
+    except ImportError as e:
+        if name in required:
+            sys.exit(f"FAIL {name} is required here but does not import: {e}")
+        return None
 
 
 def close(a, b, what, rel=1e-12):
@@ -66,10 +85,7 @@ for r in s:
 checked.append("summary.parquet: trials, mean, max and violations per law equal the trials table")
 
 # --- pandas ------------------------------------------------------------------
-try:
-    import pandas as pd
-except ImportError:
-    pd = None
+pd = optional("pandas")
 if pd is not None:
     df = pd.read_parquet(trials_file)
     if len(df) != t.num_rows or list(df.columns) != t.column_names:
@@ -85,10 +101,7 @@ if pd is not None:
     checked.append(f"pandas {pd.__version__}: means and p95/p99 equal summary.parquet")
 
 # --- polars ------------------------------------------------------------------
-try:
-    import polars as pl
-except ImportError:
-    pl = None
+pl = optional("polars")
 if pl is not None:
     f = pl.read_parquet(trials_file)
     if f.shape != (t.num_rows, len(t.schema)):
@@ -101,10 +114,7 @@ if pl is not None:
     checked.append(f"polars {pl.__version__}: same values; shards' union equals the single run")
 
 # --- duckdb ------------------------------------------------------------------
-try:
-    import duckdb
-except ImportError:
-    duckdb = None
+duckdb = optional("duckdb")
 if duckdb is not None:
     con = duckdb.connect()
     rows = con.execute(
@@ -146,3 +156,6 @@ checked.append(f"replay: {r.num_rows} samples")
 
 for c in checked:
     print("ok  " + c)
+missing = sorted(m for m in required if not any(c.startswith(m + " ") for c in checked))
+if missing:
+    sys.exit(f"FAIL required readers not checked: {missing}")

@@ -38,8 +38,11 @@ for k in 0 1 2; do
 done
 "$bin" replay "$tmp/single" --trial 0 >/dev/null
 
-for e in current pyarrow14; do
-    echo "== $e"
-    "$cache/$e/bin/python" tests/interop.py "$tmp/single" "$tmp/sharded" "$tmp/single/replay/trial-0.parquet"
+# Each environment with the readers it must have (a missing one fails).
+for e in current:pandas,polars,duckdb pyarrow14:pandas; do
+    require="${e#*:}"
+    e="${e%%:*}"
+    echo "== $e (requires pyarrow,$require)"
+    "$cache/$e/bin/python" tests/interop.py "$tmp/single" "$tmp/sharded" "$tmp/single/replay/trial-0.parquet" --require "$require"
 done
 echo "INTEROP TEST PASSED"

@@ -16,16 +16,27 @@ STARTED_PIDS=()
 fail() { echo "SLURM TEST FAILED: $*" >&2; exit 1; }
 
 cleanup() {
-    for pidfile in /run/slurmd.pid /run/slurmctld.pid; do
-        if [ -f "$pidfile" ]; then kill "$(cat "$pidfile")" 2>/dev/null || true; fi
-    done
+    # Only the daemons this script started: their PIDs were read from the
+    # pid files right after each one started (none was running before).
     for pid in "${STARTED_PIDS[@]}"; do kill "$pid" 2>/dev/null || true; done
-    if [ "${STARTED_MUNGE:-0}" = 1 ] && [ -f /run/munge/munged.pid ]; then
-        kill "$(cat /run/munge/munged.pid)" 2>/dev/null || true
-    fi
     rm -rf "$WORK"
 }
 trap cleanup EXIT
+
+# started PIDFILE NAME: remember the PID of a daemon this script just started
+# (it daemonises, so its PID is known only from its pid file).
+started() {
+    local pid=""
+    for _ in $(seq 50); do
+        pid="$(cat "$1" 2>/dev/null || true)"
+        if [ -n "$pid" ] && [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = "$2" ]; then
+            STARTED_PIDS+=("$pid")
+            return
+        fi
+        sleep 0.1
+    done
+    fail "$2 started but $1 names no running $2"
+}
 
 [ "$(id -u)" = 0 ] || fail "must run as root (it installs and starts slurm-wlm and munge)"
 
@@ -74,7 +85,7 @@ if pgrep -x munged >/dev/null; then
     echo "munged is already running; using it"
 else
     runuser -u munge -- /usr/sbin/munged || fail "munged did not start"
-    STARTED_MUNGE=1
+    started /run/munge/munged.pid munged
 fi
 for daemon in slurmctld slurmd; do
     if pgrep -x "$daemon" >/dev/null; then
@@ -83,7 +94,9 @@ for daemon in slurmctld slurmd; do
 done
 munge -n | unmunge >/dev/null || fail "munge authentication does not work"
 /usr/sbin/slurmctld || fail "slurmctld did not start (see /var/log/slurm/slurmctld.log)"
+started /run/slurmctld.pid slurmctld
 /usr/sbin/slurmd -N "$HOST" || fail "slurmd did not start (see /var/log/slurm/slurmd.log)"
+started /run/slurmd.pid slurmd
 for _ in $(seq 60); do sinfo -h -o %T 2>/dev/null | grep -qE 'idle|mix' && break; sleep 1; done
 scontrol update nodename="$HOST" state=resume 2>/dev/null || true
 sinfo -h -o %T | grep -qE 'idle|mix' || fail "the node never became idle: $(sinfo 2>&1)"

@@ -7,7 +7,8 @@
 //! scaling), whose stable invariant subspace [I; P] gives the stabilising
 //! solution, then polishes P with Newton–Kleinman steps (each a Lyapunov
 //! equation solved through its Kronecker form, fine for the small n of
-//! guidance models). See shared/reference/rust.md.
+//! guidance models). Sign-function method: Roberts (1980), Byers (1987) for
+//! the determinant scaling; Newton–Kleinman: Kleinman (1968).
 
 use nalgebra::DMatrix;
 use thiserror::Error;

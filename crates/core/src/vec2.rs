@@ -53,7 +53,7 @@ impl Vec2 {
 
     /// Euclidean length. `sqrt(x² + y²)` rather than `hypot`: hypot guards
     /// against overflow near 1e154 m/s that no trial reaches, at several
-    /// times the cost in the step loop (performance.md).
+    /// times the cost in the step loop (measured with the step bench, `crates/sim/benches/step.rs`).
     #[inline]
     pub fn norm(self) -> f64 {
         (self.x * self.x + self.y * self.y).sqrt()

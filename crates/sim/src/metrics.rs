@@ -3,8 +3,8 @@
 //! Integrals use the sampled values at the start of each step times dt: for
 //! the command this is exact (it is held over the step), for the error it
 //! is the rectangle rule at the simulation step. The step `dt_s` is recorded
-//! with every campaign result so the numbers can be compared (paper.md §7
-//! item 17).
+//! with every campaign result so the numbers can be compared (docs/modelling-choices.md
+//! M17).
 
 use serde::{Deserialize, Serialize};
 

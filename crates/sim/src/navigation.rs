@@ -78,7 +78,7 @@ impl NavigationNoiseParams {
 /// process e' = −e/τ + w (white when τ = 0).
 ///
 /// Exact discretisation for the fixed step (the same construction as the
-/// Dryden u filter, wind.md §3): e_k = a·e_{k−1} + σ·√(1 − a²)·ξ_k with
+/// Dryden u filter, docs/modelling-choices.md M20): e_k = a·e_{k−1} + σ·√(1 − a²)·ξ_k with
 /// a = e^(−Δt/τ), started in the stationary distribution e_0 = σ·ξ_0, so
 /// the error variance is σ² at every step and for every Δt. With τ = 0,
 /// a = 0 and the errors are independent N(0, σ²) draws per step.

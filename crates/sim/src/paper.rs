@@ -1,7 +1,7 @@
 //! The seed paper's eight scenarios (Ratnoo, Sujit & Kothari 2011, Figs. 3–6)
-//! and its published maximum errors (paper.md §5–6).
+//! and its published maximum errors (Ratnoo, Sujit & Kothari 2011, Sec. 5, Figs. 3–6).
 //!
-//! Choices where the paper is silent (paper.md §7): the straight line starts
+//! Choices where the paper is silent (docs/modelling-choices.md M1–M12): the straight line starts
 //! on the path at the origin heading along it (item 9); the circle is flown
 //! clockwise from (250, 0) heading south, with the wind blowing outward at
 //! ψw = 0 (items 8–9); both laws are clipped at ±v²/r_min (item 4); the
@@ -93,7 +93,7 @@ impl PaperScenario {
     /// published value, or ± half a unit of the last printed digit where that
     /// is wider (a value printed as "2" or "≈ 3" only claims [1.5, 2.5) or
     /// [2.5, 3.5)); and for Fig. 5 AOGL, where the text (4.2 m) and the plot
-    /// (≈ 4.8 m) disagree, 4.2–4.9 m (paper.md §7 item 10).
+    /// (≈ 4.8 m) disagree, 4.2–4.9 m (docs/modelling-choices.md M9).
     ///
     /// The printed-precision widening matters for two rows only, AOGL on the
     /// line at 0.2v and 0.3v; every other row is held to ±5 %.
@@ -171,7 +171,7 @@ impl PaperScenario {
     }
 }
 
-/// The eight scenarios of paper.md §6, in the paper's order.
+/// The eight scenarios of the paper's Figs. 3–6, in the paper's order.
 pub fn scenarios() -> [PaperScenario; 8] {
     let s = |figure, path, wind_fraction, aogl, nlgl, printed_decimals| PaperScenario {
         figure,
@@ -250,7 +250,7 @@ mod tests {
 
     #[test]
     fn saturated_peak_follows_the_analytic_estimate() {
-        // paper.md §6: peak ≈ w²/(2·u_max) once AOGL saturates (0.5v: 9.4 m).
+        // Once AOGL saturates its peak is ≈ w²/(2·u_max) (0.5v: 9.4 m).
         let s = scenarios()[3];
         let w = s.wind_speed_mps();
         let estimate = w * w / (2.0 * VehicleParams::paper().u_max_mps2());

@@ -234,7 +234,7 @@ where
 /// Runs `N` independent trials in lock-step, one step of each in turn.
 ///
 /// A single trial's step is a serial chain of dependent floating-point
-/// operations (latency-bound, performance.md); interleaving `N` independent
+/// operations (latency-bound: see the lock-step bench in `benches/step.rs`); interleaving `N` independent
 /// chains lets the processor overlap them. Each lane performs exactly the
 /// operations [`simulate`] would, so the metrics are bit-identical to N
 /// separate calls (a test checks it).

@@ -1,6 +1,6 @@
 //! The seed paper's point-mass vehicle (eqs. 3, 34, 35):
 //! ẋ = v cos ψ + w_x, ẏ = v sin ψ + w_y, ψ̇ = u / v, |u| ≤ v²/r_min,
-//! optionally with the roll-lag plant of laws.md §1.1 (Stastny's test bed):
+//! optionally with the roll-lag plant of Stastny's test bed (`tstastny/windy_guidance_test_bed`, `pysrc/simulation_env.py`; docs/modelling-choices.md M19):
 //! φ_c = clamp(atan(u/g), ±φ_max), φ̇ = (φ_c − φ)/τ_φ, ψ̇ = g·tan φ/v, and
 //! first-order airspeed dynamics V̇ = (V_c − V)/τ_V, V ∈ [V_min, V_max].
 //! With both off (the default) it is exactly the paper's model.
@@ -10,7 +10,7 @@ use crosswind_core::{InvalidParameter, Vec2};
 /// Standard gravity, m/s².
 pub const G_MPS2: f64 = 9.80665;
 
-/// Roll-lag plant (laws.md §1.1): the commanded lateral acceleration becomes
+/// Roll-lag plant (docs/modelling-choices.md M19): the commanded lateral acceleration becomes
 /// a bank command φ_c = atan(u/g), clamped to ±`bank_limit_rad`, which the
 /// bank follows with a first-order lag of `time_constant_s`; the turn rate
 /// is ψ̇ = g·tan φ/v. `time_constant_s = 0` and no limit is the paper's
@@ -22,7 +22,7 @@ pub struct RollDynamics {
 }
 
 impl RollDynamics {
-    /// Test-bed default on a line: τ_φ = 0.5 s (laws.md §1.1).
+    /// Test-bed default on a line: τ_φ = 0.5 s (Stastny's test bed, `pysrc/simulation_env.py`).
     pub const DEFAULT_TIME_CONSTANT_S: f64 = 0.5;
 }
 
@@ -37,7 +37,7 @@ pub enum AirspeedCommand {
 }
 
 /// First-order airspeed response V̇ = (V_c − V)/τ_V with V_c and V kept in
-/// [`min_mps`, `max_mps`] (laws.md §1.1; test-bed τ_V = 1 s).
+/// [`min_mps`, `max_mps`] (Stastny's test bed: τ_V = 1 s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AirspeedDynamics {
     pub time_constant_s: f64,
@@ -251,7 +251,7 @@ impl Vehicle {
     /// With u and w held, ψ̇ = u/v is constant and the kinematics integrate in
     /// closed form: the air-relative path is a circular arc of turn h = u·dt/v,
     /// Δp = v·dt·[(sin h/h)·ĉ + ((1 − cos h)/h)·ĉ⊥] + w·dt. This is exact for
-    /// the held command (performance.md), not an approximation; the only
+    /// the held command (see `constant_turn_follows_the_analytic_circle` below), not an approximation; the only
     /// discretisation error of the closed loop is the zero-order hold itself.
     #[inline]
     pub fn advance(&mut self, u_mps2: f64, wind_mps: Vec2, dt_s: f64) {

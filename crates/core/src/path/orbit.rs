@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 pub enum OrbitDirection {
     /// Counter-clockwise (left turns), s = +1.
     CounterClockwise,
-    /// Clockwise (right turns), s = −1: the paper's circle (paper.md §7 item 8).
+    /// Clockwise (right turns), s = −1: the paper's circle (docs/modelling-choices.md M7).
     Clockwise,
 }
 
@@ -30,8 +30,7 @@ impl OrbitDirection {
 ///
 /// Cross-track error d = −s·(|p − c| − R): for a clockwise orbit the left of
 /// the track is outside, which makes this the paper's eq. (32) d = R′ − Rc;
-/// tangent t̂ = s·(−û_y, û_x) with û = (p − c)/|p − c| (paper.md §7 item 8,
-/// laws.md §1.2). At the centre itself û is undefined; crosswind takes
+/// tangent t̂ = s·(−û_y, û_x) with û = (p − c)/|p − c| (docs/modelling-choices.md M7). At the centre itself û is undefined; crosswind takes
 /// û = +x there so that every position has a finite answer.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "OrbitSpec", into = "OrbitSpec")]

@@ -1,25 +1,26 @@
-//! Dryden turbulence, low-altitude model (MIL-F-8785C / MIL-HDBK-1797;
-//! wind.md §2–3), horizontal components only (the w component is unused in
-//! the plane).
+//! Dryden turbulence, low-altitude model (MIL-F-8785C / MIL-HDBK-1797), horizontal
+//! components only (the w component is unused in the plane).
 //!
-//! Forming filters driven by unit-intensity white noise, τ = L/V (wind.md §2.2):
+//! Forming filters driven by unit-intensity white noise, τ = L/V (MIL-HDBK-1797):
 //!
 //! ```text
 //! H_u(s) = σ_u·√(2τ_u)/(1 + τ_u·s)                    R_u(ξ) = σ_u²·e^(−ξ/L_u)
 //! H_v(s) = σ_v·√τ_v·(1 + √3·τ_v·s)/(1 + τ_v·s)²       R_v(ξ) = σ_v²·(1 − ξ/(2L_v))·e^(−ξ/L_v)
 //! ```
 //!
-//! discretised **exactly** for the fixed step Δt (wind.md §3): u is an
-//! Ornstein–Uhlenbeck process, u_{k+1} = a·u_k + σ_u·√(1 − a²)·η_k with
-//! a = e^(−Δt/τ_u); v is the critically damped two-state realisation
-//! x_{k+1} = Φ·x_k + chol(Q_d)·ξ_k, y = C·x. Both start in their stationary
-//! distribution, so there is no transient and the statistics do not depend
-//! on Δt (pitfalls 1–2). The filters run on the trial's time grid at the
-//! *nominal* airspeed, so the gust history is a function of time only and
-//! every law of a trial flies the same field (pitfall 4).
+//! discretised **exactly** for the fixed step Δt (docs/modelling-choices.md
+//! M20): u is an Ornstein–Uhlenbeck process, u_{k+1} = a·u_k +
+//! σ_u·√(1 − a²)·η_k with a = e^(−Δt/τ_u); v is the critically damped
+//! two-state realisation x_{k+1} = Φ·x_k + chol(Q_d)·ξ_k, y = C·x. Both start
+//! in their stationary distribution, so there is no transient and the
+//! statistics do not depend on Δt (an Euler step or a start at zero would
+//! make them). The filters run on the trial's time grid at the *nominal*
+//! airspeed, so the gust history is a function of time only and every law of
+//! a trial flies the same field.
 //!
-//! Scale lengths and intensities from altitude (wind.md §2.3, h in feet,
-//! clipped below at 10 ft as JSBSim does): L_u = L_v = h/(0.177 + 0.000823·h)^1.2,
+//! Scale lengths and intensities from altitude (MIL-F-8785C low-altitude
+//! model, h in feet, clipped below at 10 ft as JSBSim's `FGWinds.cpp` does):
+//! L_u = L_v = h/(0.177 + 0.000823·h)^1.2,
 //! σ_w = 0.1·W20, σ_u = σ_v = σ_w/(0.177 + 0.000823·h)^0.4.
 
 use crate::noise::GaussianSource;
@@ -64,13 +65,13 @@ fn altitude_ft(altitude_m: f64) -> f64 {
     (altitude_m / FT).max(10.0)
 }
 
-/// L_u = L_v at low altitude (wind.md §2.3), m.
+/// L_u = L_v at low altitude (MIL-F-8785C), m.
 pub fn low_altitude_length_m(altitude_m: f64) -> f64 {
     let h = altitude_ft(altitude_m);
     h / (0.177 + 0.000823 * h).powf(1.2) * FT
 }
 
-/// σ_u/σ_w = σ_v/σ_w at low altitude (wind.md §2.3).
+/// σ_u/σ_w = σ_v/σ_w at low altitude (MIL-F-8785C).
 pub fn low_altitude_sigma_ratio(altitude_m: f64) -> f64 {
     let h = altitude_ft(altitude_m);
     1.0 / (0.177 + 0.000823 * h).powf(0.4)
@@ -171,7 +172,7 @@ pub struct DrydenDiscretisation {
 }
 
 impl DrydenDiscretisation {
-    /// Φ and Q_d of wind.md §3 for step `dt_s`.
+    /// The exact transition Φ and noise covariance Q_d for step `dt_s`.
     pub fn new(p: &DrydenParams, dt_s: f64) -> Self {
         let tau_u = p.length_u_m / p.airspeed_mps;
         let a_u = (-dt_s / tau_u).exp();
@@ -278,7 +279,7 @@ impl<G: GaussianSource + Clone> DrydenTurbulence<G> {
         let target = (time_s / self.dt_s).round().max(0.0) as u64;
         match self.k {
             None => {
-                // Stationary start (wind.md §3).
+                // Stationary start (docs/modelling-choices.md M20).
                 self.u = self.params.sigma_u_mps * self.noise_u.next_standard_normal();
                 self.x = [
                     self.disc.x_sd[0] * self.noise_v.next_standard_normal(),
@@ -317,7 +318,7 @@ mod tests {
 
     #[test]
     fn scale_lengths_and_intensities_match_the_reference_table() {
-        // wind.md §2.4: h [m] → L_u = L_v [m], σ_u/σ_w.
+        // The MIL-F-8785C low-altitude formulas at three heights: h [m] → L_u = L_v [m], σ_u/σ_w.
         for (h, l, ratio) in [
             (10.0, 67.4, 1.889),
             (20.0, 116.1, 1.797),
@@ -342,7 +343,7 @@ mod tests {
 
     #[test]
     fn discretisation_matches_the_reference_numbers() {
-        // wind.md §3: Δt = 0.01 s, V = 20 m/s, h = 100 m → a = 0.999239, √(1 − a²) = 0.038999.
+        // a = exp(−Δt·V/L_u): Δt = 0.01 s, V = 20 m/s, h = 100 m → a = 0.999239, √(1 − a²) = 0.038999.
         let p = DrydenParams::with_sigma(100.0, 1.0, 20.0);
         let d = DrydenDiscretisation::new(&p, 0.01);
         assert!(close(d.a_u, 0.999239, 1e-6), "{}", d.a_u);

@@ -1,4 +1,4 @@
-//! Discrete "1 − cosine" gusts (MIL-F-8785C; wind.md §5), in the time domain.
+//! Discrete "1 − cosine" gusts (MIL-F-8785C), in the time domain.
 
 use crosswind_core::Vec2;
 use serde::{Deserialize, Serialize};
@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum GustShape {
     /// Full up-and-down pulse: V(τ) = (V_m/2)·(1 − cos(2π·τ/T)) for 0 ≤ τ ≤ T,
-    /// zero outside (certification style, wind.md §5 with H = T/2).
+    /// zero outside (certification style with the gust gradient H = T/2; docs/modelling-choices.md M21).
     #[default]
     Pulse,
     /// MIL-F-8785C ramp-and-hold: V(τ) = (V_m/2)·(1 − cos(π·τ/T)) for

@@ -11,7 +11,7 @@ use super::gust::OneMinusCosineGust;
 use crate::noise::GaussianSource;
 use crosswind_core::Vec2;
 
-/// The mean wind as a function of time (wind.md §1, §7).
+/// The mean wind as a function of time (docs/modelling-choices.md M18).
 #[derive(Debug, Clone, PartialEq)]
 pub enum MeanWind {
     /// The paper's constant wind.
@@ -59,7 +59,7 @@ impl MeanWind {
     }
 }
 
-/// What the law is told about the wind (laws.md §10 family 5): the true
+/// What the law is told about the wind (a bias and a first-order lag on the true wind): the true
 /// wind through a first-order estimator lag, then scaled in magnitude and
 /// rotated in direction.
 ///
