@@ -7,6 +7,8 @@
 pub mod analysis;
 pub mod cli;
 pub mod error;
+#[cfg(test)]
+mod golden_tests;
 pub mod law_catalog;
 pub mod laws;
 pub mod output;

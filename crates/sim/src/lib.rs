@@ -15,7 +15,7 @@ pub mod simulate;
 pub mod vehicle;
 pub mod wind;
 
-pub use metrics::{TrialMetrics, TrialStatus};
+pub use metrics::{METRICS, MetricColumn, MetricType, MetricValue, TrialMetrics, TrialStatus};
 pub use navigation::{Navigation, NavigationNoise, NavigationNoiseParams, PerfectNavigation};
 pub use noise::GaussianSource;
 pub use record::{NoRecord, Observer, Sample, TimeSeries};

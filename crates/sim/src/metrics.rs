@@ -3,8 +3,8 @@
 //! Integrals use the sampled values at the start of each step times dt: for
 //! the command this is exact (it is held over the step), for the error it
 //! is the rectangle rule at the simulation step. The step `dt_s` is recorded
-//! with every campaign result so the numbers can be compared (paper.md §7
-//! item 17).
+//! with every campaign result (footer key `crosswind.dt_s`), since the
+//! integrals and the peak depend on it.
 
 use serde::{Deserialize, Serialize};
 
@@ -21,12 +21,20 @@ pub enum TrialStatus {
 }
 
 impl TrialStatus {
+    /// Every status, in the order of its `u64` code (`status as u64`).
+    pub const ALL: [TrialStatus; 3] = [TrialStatus::Ok, TrialStatus::Diverged, TrialStatus::NotCaptured];
+
     pub fn as_str(self) -> &'static str {
         match self {
             TrialStatus::Ok => "ok",
             TrialStatus::Diverged => "diverged",
             TrialStatus::NotCaptured => "not_captured",
         }
+    }
+
+    /// The status named `s` (the inverse of [`TrialStatus::as_str`]).
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.as_str() == s)
     }
 }
 
@@ -59,6 +67,126 @@ pub struct TrialMetrics {
     /// Simulated time, s (shorter than asked if the trial diverged).
     pub simulated_s: f64,
     pub status: TrialStatus,
+}
+
+/// The storage type of a metric column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MetricType {
+    /// A number that every trial has.
+    F64,
+    /// A number that may be absent (null in the table).
+    OptionF64,
+    /// A count.
+    U32,
+    /// The [`TrialStatus`], stored as its name.
+    Status,
+}
+
+/// One metric of one trial, typed as its column.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MetricValue {
+    F64(f64),
+    OptionF64(Option<f64>),
+    U32(u32),
+    Status(TrialStatus),
+}
+
+impl MetricValue {
+    /// A bit pattern for exact comparison (NaN = NaN, 0.0 ≠ −0.0; an absent
+    /// value is `u64::MAX`, which no finite or infinite f64 has).
+    pub fn bits(self) -> u64 {
+        match self {
+            MetricValue::F64(x) => x.to_bits(),
+            MetricValue::OptionF64(x) => x.map(f64::to_bits).unwrap_or(u64::MAX),
+            MetricValue::U32(n) => n as u64,
+            MetricValue::Status(s) => s as u64,
+        }
+    }
+}
+
+/// A column of `trials.parquet` that holds a metric: its name (= the field
+/// of [`TrialMetrics`]), SI unit, type, and how to read and write the field.
+#[derive(Debug, Clone, Copy)]
+pub struct MetricColumn {
+    pub name: &'static str,
+    /// SI unit ("" for counts, fractions and the status).
+    pub unit: &'static str,
+    pub ty: MetricType,
+    pub get: fn(&TrialMetrics) -> MetricValue,
+    /// Stores a value of the column's type; returns false (and changes
+    /// nothing) for a value of another type.
+    pub set: fn(&mut TrialMetrics, MetricValue) -> bool,
+}
+
+/// Builds a [`MetricColumn`] for field `$field` of variant `$ty`.
+macro_rules! metric {
+    ($field:ident, $unit:literal, $ty:ident) => {
+        MetricColumn {
+            name: stringify!($field),
+            unit: $unit,
+            ty: MetricType::$ty,
+            get: |m| MetricValue::$ty(m.$field),
+            set: |m, v| match v {
+                MetricValue::$ty(x) => {
+                    m.$field = x;
+                    true
+                }
+                _ => false,
+            },
+        }
+    };
+}
+
+/// Every metric, in the column order of `trials.parquet`: the one list the
+/// table writer, `replay`'s bit-for-bit comparison and the analysis'
+/// metric-versus-input classification read. A field of [`TrialMetrics`]
+/// missing here fails `metric_list_covers_every_field`.
+pub const METRICS: &[MetricColumn] = &[
+    metric!(peak_abs_error_m, "m", F64),
+    metric!(rms_error_m, "m", F64),
+    metric!(mean_abs_error_m, "m", F64),
+    metric!(time_outside_band_s, "s", F64),
+    metric!(band_exits, "", U32),
+    metric!(first_exit_s, "s", OptionF64),
+    metric!(settle_time_s, "s", F64),
+    metric!(effort_u2, "m^2/s^3", F64),
+    metric!(effort_abs_u, "m/s", F64),
+    metric!(saturated_fraction, "", F64),
+    metric!(final_abs_error_m, "m", F64),
+    metric!(simulated_s, "s", F64),
+    metric!(status, "", Status),
+];
+
+/// The metric named `name`, if it is one.
+pub fn metric(name: &str) -> Option<&'static MetricColumn> {
+    METRICS.iter().find(|c| c.name == name)
+}
+
+impl TrialMetrics {
+    /// A row with every number 0, no first exit and status `ok`: the
+    /// starting point for rebuilding metrics column by column ([`METRICS`]' `set`).
+    pub fn zero() -> Self {
+        Self {
+            peak_abs_error_m: 0.0,
+            rms_error_m: 0.0,
+            mean_abs_error_m: 0.0,
+            time_outside_band_s: 0.0,
+            band_exits: 0,
+            first_exit_s: None,
+            settle_time_s: 0.0,
+            effort_u2: 0.0,
+            effort_abs_u: 0.0,
+            saturated_fraction: 0.0,
+            final_abs_error_m: 0.0,
+            simulated_s: 0.0,
+            status: TrialStatus::Ok,
+        }
+    }
+
+    /// Every metric as a bit pattern, in [`METRICS`] order.
+    pub fn bits(&self) -> Vec<u64> {
+        METRICS.iter().map(|c| (c.get)(self).bits()).collect()
+    }
 }
 
 /// Running sums for [`TrialMetrics`].
@@ -172,6 +300,49 @@ impl MetricsAccumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn metric_list_covers_every_field() {
+        // Give every listed column a distinct non-default value through its
+        // setter, then read the struct back through serde (which sees every
+        // field): a field with no entry in METRICS keeps its zero and is
+        // reported, and a setter or getter wired to the wrong field shows as
+        // a mismatch.
+        let mut m = TrialMetrics::zero();
+        let mut expected = serde_json::Map::new();
+        for (i, c) in METRICS.iter().enumerate() {
+            let x = i as f64 + 0.5;
+            let (v, json) = match c.ty {
+                MetricType::F64 => (MetricValue::F64(x), serde_json::json!(x)),
+                MetricType::OptionF64 => (MetricValue::OptionF64(Some(x)), serde_json::json!(x)),
+                MetricType::U32 => (MetricValue::U32(i as u32 + 1), serde_json::json!(i + 1)),
+                MetricType::Status => (MetricValue::Status(TrialStatus::NotCaptured), serde_json::json!("not_captured")),
+            };
+            assert!((c.set)(&mut m, v), "{}: setter refused its own type", c.name);
+            assert!(!(c.set)(&mut m, MetricValue::U32(7)) || c.ty == MetricType::U32, "{}: took a foreign type", c.name);
+            assert_eq!((c.get)(&m), v, "{}: getter reads another field", c.name);
+            assert!(expected.insert(c.name.to_string(), json).is_none(), "{} listed twice", c.name);
+        }
+        let serde_json::Value::Object(actual) = serde_json::to_value(m).unwrap() else { panic!("not a struct") };
+        let missing: Vec<&String> = actual.keys().filter(|k| !expected.contains_key(*k)).collect();
+        assert!(missing.is_empty(), "fields of TrialMetrics missing from METRICS: {missing:?}");
+        assert_eq!(actual, expected);
+        // Column order is the table's: the status last, after the numbers.
+        assert_eq!(METRICS.last().map(|c| c.name), Some("status"));
+    }
+
+    #[test]
+    fn status_names_round_trip_and_bits_are_exact() {
+        for s in TrialStatus::ALL {
+            assert_eq!(TrialStatus::from_name(s.as_str()), Some(s));
+            assert_eq!(TrialStatus::ALL[s as usize], s);
+        }
+        assert_eq!(TrialStatus::from_name("fine"), None);
+        assert_ne!(MetricValue::F64(0.0).bits(), MetricValue::F64(-0.0).bits());
+        assert_eq!(MetricValue::F64(f64::NAN).bits(), MetricValue::F64(f64::NAN).bits());
+        assert_ne!(MetricValue::OptionF64(None).bits(), MetricValue::OptionF64(Some(f64::INFINITY)).bits());
+        assert_ne!(MetricValue::OptionF64(None).bits(), MetricValue::OptionF64(Some(f64::NAN)).bits());
+    }
 
     #[test]
     fn counts_exits_and_time_outside() {

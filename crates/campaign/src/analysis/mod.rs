@@ -21,21 +21,14 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The metric columns of `trials.parquet` (everything else that is a
-/// floating-point column is an input of the trial).
-pub const METRIC_COLUMNS: [&str; 12] = [
-    "peak_abs_error_m",
-    "rms_error_m",
-    "mean_abs_error_m",
-    "time_outside_band_s",
-    "band_exits",
-    "first_exit_s",
-    "settle_time_s",
-    "effort_u2",
-    "effort_abs_u",
-    "saturated_fraction",
-    "final_abs_error_m",
-    "simulated_s",
-];
+/// numeric column, `trial` aside, is an input of the trial): the one list in
+/// `crosswind-sim`'s `metrics.rs`, re-exported for the analysis commands.
+pub use crosswind_sim::metrics::{METRICS, MetricColumn, metric};
+
+/// Whether `name` is a metric column (not an input).
+pub fn is_metric(name: &str) -> bool {
+    metric(name).is_some()
+}
 
 /// Where a result's trials table lives: one file, or the parts of a sharded
 /// run, scanned as one dataset.
@@ -109,7 +102,7 @@ pub fn schema(table: &TrialsTable) -> anyhow::Result<Vec<(String, DataType)>> {
 pub fn input_columns(schema: &[(String, DataType)]) -> Vec<String> {
     schema
         .iter()
-        .filter(|(n, t)| t.is_primitive_numeric() && n != "trial" && !METRIC_COLUMNS.contains(&n.as_str()))
+        .filter(|(n, t)| t.is_primitive_numeric() && n != "trial" && !is_metric(n))
         .map(|(n, _)| n.clone())
         .collect()
 }

@@ -3,7 +3,7 @@
 //! bit-identical to the table's row, and writes the time series
 //! (`DIR/replay/trial-N.parquet`) and SVG figures.
 
-use super::{METRIC_COLUMNS, TrialsTable};
+use super::TrialsTable;
 use crate::error::{CliError, InputError};
 use crate::plot::{self, Chart, GREY, PALETTE, Series};
 use crate::runner::CAMPAIGN_FILE;
@@ -11,7 +11,7 @@ use crate::spec::Campaign;
 use crate::trial::replay_law;
 use anyhow::{Context, anyhow};
 use crosswind_core::PathGeometry;
-use crosswind_sim::{TimeSeries, TrialMetrics, TrialStatus};
+use crosswind_sim::{METRICS, MetricType, MetricValue, TimeSeries, TrialMetrics, TrialStatus};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -32,23 +32,10 @@ impl LawReplay {
     }
 }
 
-/// The metrics as bit patterns (so that NaN = NaN and 0.0 ≠ −0.0).
+/// The metrics as bit patterns, one per column of [`crosswind_sim::METRICS`]
+/// (so that NaN = NaN and 0.0 ≠ −0.0).
 pub fn metric_bits(m: &TrialMetrics) -> Vec<u64> {
-    vec![
-        m.peak_abs_error_m.to_bits(),
-        m.rms_error_m.to_bits(),
-        m.mean_abs_error_m.to_bits(),
-        m.time_outside_band_s.to_bits(),
-        m.band_exits as u64,
-        m.first_exit_s.map(f64::to_bits).unwrap_or(u64::MAX),
-        m.settle_time_s.to_bits(),
-        m.effort_u2.to_bits(),
-        m.effort_abs_u.to_bits(),
-        m.saturated_fraction.to_bits(),
-        m.final_abs_error_m.to_bits(),
-        m.simulated_s.to_bits(),
-        m.status as u64,
-    ]
+    m.bits()
 }
 
 /// The campaign stored with a result's table: `DIR/campaign.toml` of a
@@ -62,56 +49,42 @@ pub fn stored_campaign(table: &TrialsTable) -> Result<Campaign, CliError> {
     }
 }
 
-fn status_from_str(s: &str) -> anyhow::Result<TrialStatus> {
-    Ok(match s {
-        "ok" => TrialStatus::Ok,
-        "diverged" => TrialStatus::Diverged,
-        "not_captured" => TrialStatus::NotCaptured,
-        other => return Err(anyhow!("unknown status {other:?}")),
-    })
-}
-
 /// The metric rows of trial `trial` in the table, per law label.
 pub fn table_rows(trials: &TrialsTable, trial: u64) -> anyhow::Result<Vec<(String, TrialMetrics)>> {
-    let mut cols = vec![col("law"), col("status")];
-    cols.extend(METRIC_COLUMNS.iter().map(|c| col(*c)));
+    let mut cols = vec![col("law")];
+    cols.extend(METRICS.iter().map(|c| col(c.name)));
     let df = trials
         .scan()?
         .filter(col("trial").eq(lit(trial)))
         .select(cols)
         .collect_with_engine(Engine::Streaming)?
         .unwrap_single();
-    let f = |name: &str| -> anyhow::Result<Vec<Option<f64>>> {
-        Ok(df.column(name)?.cast(&DataType::Float64)?.f64()?.iter().collect())
-    };
     let laws: Vec<String> = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
-    let status: Vec<String> = df.column("status")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
-    let v: Vec<Vec<Option<f64>>> = METRIC_COLUMNS.iter().map(|c| f(c)).collect::<anyhow::Result<_>>()?;
-    let exits: Vec<u32> =
-        df.column("band_exits")?.cast(&DataType::UInt32)?.u32()?.iter().map(|x| x.unwrap_or(0)).collect();
-    let g = |k: usize, i: usize| v[k][i].unwrap_or(f64::NAN);
-    let mut out = Vec::new();
-    for i in 0..laws.len() {
-        out.push((
-            laws[i].clone(),
-            TrialMetrics {
-                peak_abs_error_m: g(0, i),
-                rms_error_m: g(1, i),
-                mean_abs_error_m: g(2, i),
-                time_outside_band_s: g(3, i),
-                band_exits: exits[i],
-                first_exit_s: v[5][i],
-                settle_time_s: g(6, i),
-                effort_u2: g(7, i),
-                effort_abs_u: g(8, i),
-                saturated_fraction: g(9, i),
-                final_abs_error_m: g(10, i),
-                simulated_s: g(11, i),
-                status: status_from_str(&status[i])?,
-            },
-        ));
+    let mut rows: Vec<TrialMetrics> = vec![TrialMetrics::zero(); laws.len()];
+    for c in METRICS {
+        let column = df.column(c.name)?;
+        let values: Vec<MetricValue> = match c.ty {
+            MetricType::F64 => {
+                column.cast(&DataType::Float64)?.f64()?.iter().map(|v| MetricValue::F64(v.unwrap_or(f64::NAN))).collect()
+            }
+            MetricType::OptionF64 => column.cast(&DataType::Float64)?.f64()?.iter().map(MetricValue::OptionF64).collect(),
+            MetricType::U32 => {
+                column.cast(&DataType::UInt32)?.u32()?.iter().map(|v| MetricValue::U32(v.unwrap_or(0))).collect()
+            }
+            MetricType::Status => column
+                .str()?
+                .iter()
+                .map(|v| {
+                    let s = v.unwrap_or_default();
+                    TrialStatus::from_name(s).map(MetricValue::Status).ok_or_else(|| anyhow!("unknown status {s:?}"))
+                })
+                .collect::<anyhow::Result<_>>()?,
+        };
+        for (row, v) in rows.iter_mut().zip(values) {
+            (c.set)(row, v);
+        }
     }
-    Ok(out)
+    Ok(laws.into_iter().zip(rows).collect())
 }
 
 /// Re-flies trial `trial` for the law `law` (or every law).

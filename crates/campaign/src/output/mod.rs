@@ -20,7 +20,15 @@ pub mod meta {
     pub const TRIALS: &str = "crosswind.trials";
     pub const DT_S: &str = "crosswind.dt_s";
     pub const LAWS: &str = "crosswind.laws";
+    pub const TABLE_VERSION: &str = "crosswind.table_version";
 }
+
+/// Version of the numbers in `trials.parquet` (footer key
+/// `crosswind.table_version`): bumped by every change that alters a value of
+/// an existing campaign's table — a new random stream, a changed model, a
+/// dependency bump that moves a draw — in the same commit as the re-recorded
+/// golden values of `golden_tests.rs` (README, "Accepting an intended change").
+pub const TABLE_VERSION: u32 = 1;
 
 /// crosswind's version, as written into every result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

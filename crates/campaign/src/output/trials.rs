@@ -4,6 +4,7 @@ use super::{VERSION, meta};
 use crate::spec::Campaign;
 use crate::trial::TrialResult;
 use anyhow::{Context, Result};
+use crosswind_sim::{METRICS, MetricType, MetricValue};
 use polars::io::parquet::write::BatchedWriter;
 use polars::prelude::*;
 use std::fs::File;
@@ -22,22 +23,50 @@ pub struct TableBuilder {
     offset_cross_m: Vec<f64>,
     offset_heading_deg: Vec<f64>,
     offset_along_m: Vec<f64>,
-    peak_abs_error_m: Vec<f64>,
-    rms_error_m: Vec<f64>,
-    mean_abs_error_m: Vec<f64>,
-    time_outside_band_s: Vec<f64>,
-    band_exits: Vec<u32>,
-    first_exit_s: Vec<Option<f64>>,
-    settle_time_s: Vec<f64>,
-    effort_u2: Vec<f64>,
-    effort_abs_u: Vec<f64>,
-    saturated_fraction: Vec<f64>,
-    final_abs_error_m: Vec<f64>,
-    simulated_s: Vec<f64>,
-    status: Vec<&'static str>,
+    /// One buffer per entry of [`METRICS`], in its order.
+    metrics: Vec<MetricBuffer>,
     /// Columns of the optional wind inputs, present only when the campaign
     /// enables them (a campaign without them writes today's table exactly).
     extra: ExtraColumns,
+}
+
+/// The values of one metric column (typed as [`MetricType`]).
+enum MetricBuffer {
+    F64(Vec<f64>),
+    OptionF64(Vec<Option<f64>>),
+    U32(Vec<u32>),
+    Status(Vec<&'static str>),
+}
+
+impl MetricBuffer {
+    fn new(ty: MetricType) -> Self {
+        match ty {
+            MetricType::F64 => Self::F64(vec![]),
+            MetricType::OptionF64 => Self::OptionF64(vec![]),
+            MetricType::U32 => Self::U32(vec![]),
+            MetricType::Status => Self::Status(vec![]),
+        }
+    }
+
+    fn push(&mut self, v: MetricValue) {
+        match (self, v) {
+            (Self::F64(b), MetricValue::F64(x)) => b.push(x),
+            (Self::OptionF64(b), MetricValue::OptionF64(x)) => b.push(x),
+            (Self::U32(b), MetricValue::U32(x)) => b.push(x),
+            (Self::Status(b), MetricValue::Status(x)) => b.push(x.as_str()),
+            // METRICS gives each column one type for both (test `metric_list_covers_every_field`).
+            (_, v) => unreachable!("metric value {v:?} of another column type"),
+        }
+    }
+
+    fn into_column(self, name: &str) -> Column {
+        match self {
+            Self::F64(b) => Column::new(name.into(), b),
+            Self::OptionF64(b) => Column::new(name.into(), b),
+            Self::U32(b) => Column::new(name.into(), b),
+            Self::Status(b) => Column::new(name.into(), b),
+        }
+    }
 }
 
 /// Optional-input columns: `names` fixed by the campaign, one value buffer per name.
@@ -186,19 +215,9 @@ impl TableBuilder {
             self.offset_cross_m.push(inp.offset_cross_m);
             self.offset_heading_deg.push(inp.offset_heading_deg);
             self.offset_along_m.push(inp.offset_along_m);
-            self.peak_abs_error_m.push(m.peak_abs_error_m);
-            self.rms_error_m.push(m.rms_error_m);
-            self.mean_abs_error_m.push(m.mean_abs_error_m);
-            self.time_outside_band_s.push(m.time_outside_band_s);
-            self.band_exits.push(m.band_exits);
-            self.first_exit_s.push(m.first_exit_s);
-            self.settle_time_s.push(m.settle_time_s);
-            self.effort_u2.push(m.effort_u2);
-            self.effort_abs_u.push(m.effort_abs_u);
-            self.saturated_fraction.push(m.saturated_fraction);
-            self.final_abs_error_m.push(m.final_abs_error_m);
-            self.simulated_s.push(m.simulated_s);
-            self.status.push(m.status.as_str());
+            for (buffer, c) in self.metrics.iter_mut().zip(METRICS) {
+                buffer.push((c.get)(m));
+            }
             self.extra.push(inp);
         }
     }
@@ -234,20 +253,8 @@ impl TableBuilder {
             Column::new("offset_cross_m".into(), t.offset_cross_m),
             Column::new("offset_heading_deg".into(), t.offset_heading_deg),
             Column::new("offset_along_m".into(), t.offset_along_m),
-            Column::new("peak_abs_error_m".into(), t.peak_abs_error_m),
-            Column::new("rms_error_m".into(), t.rms_error_m),
-            Column::new("mean_abs_error_m".into(), t.mean_abs_error_m),
-            Column::new("time_outside_band_s".into(), t.time_outside_band_s),
-            Column::new("band_exits".into(), t.band_exits),
-            Column::new("first_exit_s".into(), t.first_exit_s),
-            Column::new("settle_time_s".into(), t.settle_time_s),
-            Column::new("effort_u2".into(), t.effort_u2),
-            Column::new("effort_abs_u".into(), t.effort_abs_u),
-            Column::new("saturated_fraction".into(), t.saturated_fraction),
-            Column::new("final_abs_error_m".into(), t.final_abs_error_m),
-            Column::new("simulated_s".into(), t.simulated_s),
-            Column::new("status".into(), t.status),
         ]);
+        cols.extend(t.metrics.into_iter().zip(METRICS).map(|(buffer, c)| buffer.into_column(c.name)));
         Ok(DataFrame::new(height, cols)?)
     }
 
@@ -263,19 +270,7 @@ impl TableBuilder {
             offset_cross_m: vec![],
             offset_heading_deg: vec![],
             offset_along_m: vec![],
-            peak_abs_error_m: vec![],
-            rms_error_m: vec![],
-            mean_abs_error_m: vec![],
-            time_outside_band_s: vec![],
-            band_exits: vec![],
-            first_exit_s: vec![],
-            settle_time_s: vec![],
-            effort_u2: vec![],
-            effort_abs_u: vec![],
-            saturated_fraction: vec![],
-            final_abs_error_m: vec![],
-            simulated_s: vec![],
-            status: vec![],
+            metrics: METRICS.iter().map(|c| MetricBuffer::new(c.ty)).collect(),
             extra: ExtraColumns::default(),
         }
     }
@@ -299,6 +294,7 @@ impl TrialsWriter {
             (meta::TRIALS.to_string(), campaign.trials.to_string()),
             (meta::DT_S.to_string(), campaign.sim.dt_s().to_string()),
             (meta::LAWS.to_string(), serde_json::to_string(&labels)?),
+            (meta::TABLE_VERSION.to_string(), super::TABLE_VERSION.to_string()),
         ];
         let writer = super::parquet_writer(file, schema, kv).batched(schema)?;
         Ok(Self { writer, rows: 0 })
@@ -350,6 +346,74 @@ mod tests {
         for n in ["wind_est_scale", "wind_est_dir_bias_deg", "wind_est_lag_s", "wind_ramp_to_speed_mps", "turb_w20_mps"]
         {
             assert!(est.column(n).is_ok(), "{n}");
+        }
+    }
+
+    #[test]
+    fn every_metric_is_a_typed_column_and_no_metric_passes_for_an_input() {
+        let f = frame("ci-smoke.toml", 3);
+        let names: Vec<String> = f.get_column_names().iter().map(|n| n.to_string()).collect();
+        // The metrics close the table, in METRICS order, each with its type.
+        let tail = &names[names.len() - METRICS.len()..];
+        assert_eq!(tail, METRICS.iter().map(|c| c.name).collect::<Vec<_>>().as_slice());
+        for c in METRICS {
+            let dtype = f.column(c.name).unwrap().dtype().clone();
+            let want = match c.ty {
+                MetricType::F64 | MetricType::OptionF64 => DataType::Float64,
+                MetricType::U32 => DataType::UInt32,
+                MetricType::Status => DataType::String,
+            };
+            assert_eq!(dtype, want, "{}", c.name);
+        }
+        // The analysis' classification: every column is the trial, the law, a
+        // metric or an input, and no metric is taken for an input.
+        let schema: Vec<(String, DataType)> =
+            f.schema().iter().map(|(n, t)| (n.to_string(), t.clone())).collect();
+        let inputs = crate::analysis::input_columns(&schema);
+        assert!(inputs.contains(&"wind_speed_mps".to_string()) && inputs.contains(&"offset_cross_m".to_string()));
+        for n in &names {
+            let metric = crate::analysis::is_metric(n);
+            assert!(!(metric && inputs.contains(n)), "{n}: a metric classified as an input");
+            assert!(metric || inputs.contains(n) || n == "trial" || n == "law", "{n}: neither metric nor input");
+        }
+    }
+
+    #[test]
+    fn replay_reads_back_every_metric_bit_for_bit() {
+        // The table writer and replay's reader go through the same list: a
+        // trial written to Parquet and read back by `replay::table_rows`
+        // gives the metrics the simulation produced, every column compared.
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/ci-smoke.toml");
+        let c = Campaign::load(&path).unwrap().with_trials(4);
+        let mut t = TableBuilder::new(&c);
+        let results: Vec<_> = (0..4).map(|k| run_trial(&c, k)).collect();
+        for r in &results {
+            t.push(&c, r);
+        }
+        let mut df = t.take_frame().unwrap();
+        let dir = std::env::temp_dir().join(format!("crosswind-trials-roundtrip-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("trials.parquet");
+        crate::output::write_frame_atomic(&file, &mut df).unwrap();
+        let table =
+            crate::analysis::TrialsTable { dir: dir.clone(), files: vec![file.clone()], label: file, sharded: None };
+        for (k, r) in results.iter().enumerate() {
+            let rows = crate::analysis::replay::table_rows(&table, k as u64).unwrap();
+            assert_eq!(rows.len(), c.laws.len());
+            for ((label, read), (entry, flown)) in rows.iter().zip(c.laws.iter().zip(&r.metrics)) {
+                assert_eq!(label, &entry.label);
+                assert_eq!(read.bits(), flown.bits(), "trial {k} {label}");
+                assert_eq!(read.bits().len(), METRICS.len());
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn readme_documents_every_metric_column() {
+        let readme = include_str!("../../../../README.md");
+        for c in METRICS {
+            assert!(readme.contains(&format!("`{}`", c.name)), "README's column list lacks metric `{}`", c.name);
         }
     }
 }

@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 pub const DEFAULT_BAND_M: f64 = 4.0;
 /// Default q2 (paper eq. 28: q2² = 1).
 pub const DEFAULT_Q2: f64 = 1.0;
-/// Default cap on the adaptive weight Q11 = q1² (paper.md §7 item 3).
+/// Default cap on the adaptive weight Q11 = q1²: eq. (27) is infinite at
+/// d = d_b, and 1e8 (q1 = 1e4) saturates any airframe long before.
 pub const DEFAULT_Q11_MAX: f64 = 1.0e8;
 
 /// Which adaptive state weight Q11 = q1² to use.
@@ -49,7 +50,7 @@ pub struct Aogl {
     band_m: f64,
     q2_squared: f64,
     q11_max: f64,
-    form: Q11Form,
+    q11_form: Q11Form,
 }
 
 impl Default for Aogl {
@@ -59,10 +60,11 @@ impl Default for Aogl {
 }
 
 impl Aogl {
-    pub fn new(band_m: f64, q2: f64, form: Q11Form) -> Result<Self, InvalidParameter> {
+    /// The parameters are named as the campaign file's `[[law]]` keys.
+    pub fn new(band_m: f64, q2: f64, q11_form: Q11Form) -> Result<Self, InvalidParameter> {
         InvalidParameter::require_positive("band_m", band_m)?;
         InvalidParameter::require_non_negative("q2", q2)?;
-        Ok(Self { band_m, q2_squared: q2 * q2, q11_max: DEFAULT_Q11_MAX, form })
+        Ok(Self { band_m, q2_squared: q2 * q2, q11_max: DEFAULT_Q11_MAX, q11_form })
     }
 
     /// Replaces the cap on Q11 (must be ≥ 1, the weight on the path).
@@ -78,8 +80,8 @@ impl Aogl {
         self.band_m
     }
 
-    pub fn form(&self) -> Q11Form {
-        self.form
+    pub fn q11_form(&self) -> Q11Form {
+        self.q11_form
     }
 
     /// The adaptive weight Q11 = q1² at cross-track error `d_m`.
@@ -87,7 +89,7 @@ impl Aogl {
     pub fn q11(&self, d_m: f64) -> f64 {
         let db = self.band_m;
         let floor = 1e-9 * db;
-        let w = match self.form {
+        let w = match self.q11_form {
             Q11Form::Ratnoo2011 => db / (db - d_m).abs().max(floor),
             Q11Form::Symmetric => db / (db - d_m.abs()).abs().max(floor),
             Q11Form::SymmetricSquared => {

@@ -5,6 +5,13 @@ use crate::error::InvalidParameter;
 use crate::riccati::{RiccatiError, double_integrator, solve_care};
 use nalgebra::DMatrix;
 
+/// Default weight Q11 on d² (the seed paper's unit weights, eq. 28 with q1 = q2 = 1).
+pub const DEFAULT_Q11: f64 = 1.0;
+/// Default weight Q22 on ḋ² (ECC 2013 Table I uses 5 on lines, 10 on orbits).
+pub const DEFAULT_Q22: f64 = 1.0;
+/// Default weight R on u² (seed paper eq. 14).
+pub const DEFAULT_R: f64 = 1.0;
+
 /// `u = −(k_d·d + k_v·ḋ)` with K = R⁻¹BᵀP from the CARE for
 /// x = [d, ḋ], A = [[0,1],[0,0]], B = [0,1]ᵀ (seed paper eqs. 12, 19–21),
 /// Q = diag(q11, q22), R = r.

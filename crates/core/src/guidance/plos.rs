@@ -1,8 +1,7 @@
 //! PLOS: pure pursuit plus line-of-sight guidance (after Kothari et al.), as
 //! evaluated by Sujit, Saripalli & Sousa, "An Evaluation of UAV Path Following
-//! Algorithms", ECC 2013 (paper.md §8.2) — **a reconstruction**: the printed
-//! law is ambiguous and crosswind implements the resolution of paper.md §7
-//! item 14.
+//! Algorithms", ECC 2013 — **a reconstruction**: the printed law is
+//! ambiguous, and crosswind implements the reading explained on [`Plos`].
 
 use super::carrot::COINCIDENT_REL;
 use super::{GuidanceInput, GuidanceLaw, SpeedReference, finite_command};
@@ -52,7 +51,7 @@ impl PlosGains {
 /// r = k1·wrap(θ_d − χ) − k2·d,    u = V·r
 /// ```
 ///
-/// **Reconstruction (paper.md §7 item 14).** ECC prints
+/// **Reconstruction.** ECC prints
 /// ψ_d = k1(θ_d − ψ) + k2·d·sin(θ − θ_u) and calls it stable for k1, k2 > 0;
 /// whether ψ_d is a heading or a rate is unclear. k1 = 80 only makes sense as
 /// a rate gain (with saturation), and "d·sin(θ − θ_u)" is most likely the
@@ -60,7 +59,7 @@ impl PlosGains {
 /// the law as a turn rate r, pursuit term plus a term proportional to the
 /// signed cross-track error; the sign of the d term is chosen so that it
 /// steers back to the path (here d > 0 is LEFT, hence −k2·d). The factor V
-/// turns the rate into a lateral acceleration (§7 item 13). The vehicle
+/// turns the rate into a lateral acceleration. The vehicle
 /// clips u; with k1 = 80 the command is saturated for any angle error above
 /// u_max/(V·k1) ≈ 0.24° at 25 m/s, so the pursuit term acts almost as a
 /// bang-bang heading hold.
@@ -108,8 +107,8 @@ impl Plos {
         pursuit_m: f64,
         speed: SpeedReference,
     ) -> Result<Self, InvalidParameter> {
-        let line = line.validate("line_k1", "line_k2")?;
-        let orbit = orbit.validate("orbit_k1", "orbit_k2")?;
+        let line = line.validate("line_k1_per_s", "line_k2_per_m_s")?;
+        let orbit = orbit.validate("orbit_k1_per_s", "orbit_k2_per_m_s")?;
         InvalidParameter::require_positive("pursuit_m", pursuit_m)?;
         Ok(Self { line, orbit, pursuit_m, speed })
     }
