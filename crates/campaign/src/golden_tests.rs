@@ -20,7 +20,9 @@ use crate::sampling::{ChaChaGaussian, NAV_POSITION, NAV_VELOCITY, TURB_U, TURB_V
 use crate::spec::Campaign;
 use crate::spec::distribution::DistSpec;
 use crosswind_core::Vec2;
-use crosswind_sim::{DrydenParams, DrydenTurbulence, GaussianSource, Navigation, NavigationNoise, NavigationNoiseParams};
+use crosswind_sim::{
+    DrydenParams, DrydenTurbulence, GaussianSource, Navigation, NavigationNoise, NavigationNoiseParams,
+};
 use rand::Rng;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -87,7 +89,17 @@ fn first_draws_of_each_distribution() {
     assert_golden("distributions", &actual, GOLDEN_DISTRIBUTIONS);
 }
 
-const GOLDEN_DISTRIBUTIONS: &[(&str, &[u64])] = &[];
+#[rustfmt::skip]
+const GOLDEN_DISTRIBUTIONS: &[(&str, &[u64])] = &[
+    ("chacha8_u64_as_f64_bits", &[0x0DD3DF40476F8222, 0xC5951701AC733030, 0x12C4F9C513D30BBF, 0xDD88B411D3AE413D]), // 4.656576081049027e-242, -1.6317496009015083e27, 2.971042455139473e-218, -3.7655172765793576e142
+    ("uniform", &[0x3FF06911AB59E790, 0xBFF5DF4C52B0E748, 0xBFE4C00F68BE9EB0, 0xBFE7E20164870B20]), // 1.0256516164213032e0, -1.3670161466711352e0, -6.484448476594107e-1, -7.463385547092436e-1
+    ("normal", &[0x4018C1F4C5075369, 0x40003DAA9C51FB37, 0xC0098A42F5F083EC, 0xC0107CFC9E5A5C12]), // 6.189410284587987e0, 2.0301105701941213e0, -3.192510529901929e0, -4.12205741335403e0
+    ("truncated_normal", &[0xBFE3723BE145FC8C, 0x3FD737A18DFDD47B, 0x3F91D26208E1D12B, 0x3FE027424030D7CA]), // -6.076945686217115e-1, 3.6277045122489654e-1, 1.740410975658439e-2, 5.0479233300461e-1
+    ("lognormal", &[0x3FF519E76F208428, 0x400240EDA395BB62, 0x4000D5E0CAB94025, 0x4000C42BAB1F61F0]), // 1.3188242283724865e0, 2.2817032604283876e0, 2.1044326627525316e0, 2.095786415953846e0
+    ("weibull", &[0x401859944F0D1A9D, 0x400876DC276F1098, 0x40234944F782627C, 0x401CA067B532ACED]), // 6.087479815649798e0, 3.0580370980042737e0, 9.643104300180532e0, 7.156645613878237e0
+    ("circle", &[0x404E7A8A6F76C81D, 0x40717A013C4CDCCB, 0x4075860E2A09852B, 0x4057624262ADF50A]), // 6.0957349713324426e1, 2.79625301647419e2, 3.4437845805853675e2, 9.35353018473435e1
+    ("standard_normal", &[0xBFFDDB2DD2DC7DF0, 0xBFD35E7A7B9DAE45, 0xBFE15947F5519B7D, 0x400471168601E5A1]), // -1.866010497738781e0, -3.0264150688046626e-1, -5.421485701925658e-1, 2.5552187413529315e0
+];
 
 #[test]
 fn transforms_agree_with_an_independent_computation_from_the_raw_words() {
@@ -229,39 +241,43 @@ fn sampled_inputs(text: &str) -> Vec<(String, Vec<f64>)> {
     let draws: Vec<TrialInputs> = (0..4).map(|k| TrialInputs::draw(&c, k)).collect();
     let mut rows: Vec<(String, Vec<f64>)> = Vec::new();
     let mut add = |name: String, f: &dyn Fn(&TrialInputs) -> f64| rows.push((name, draws.iter().map(f).collect()));
-    add("wind_speed_mps".into(), &|t| t.wind_speed_mps);
-    add("wind_dir_deg".into(), &|t| t.wind_dir_deg);
-    add("offset_cross_m".into(), &|t| t.offset_cross_m);
-    add("offset_heading_deg".into(), &|t| t.offset_heading_deg);
-    add("offset_along_m".into(), &|t| t.offset_along_m);
+    add("wind_speed_mps".into(), &|t: &TrialInputs| t.wind_speed_mps);
+    add("wind_dir_deg".into(), &|t: &TrialInputs| t.wind_dir_deg);
+    add("offset_cross_m".into(), &|t: &TrialInputs| t.offset_cross_m);
+    add("offset_heading_deg".into(), &|t: &TrialInputs| t.offset_heading_deg);
+    add("offset_along_m".into(), &|t: &TrialInputs| t.offset_along_m);
     for k in 0..draws[0].gusts.len() {
-        add(format!("gust{k}_amplitude_mps"), &|t| t.gusts[k].amplitude_mps);
-        add(format!("gust{k}_onset_s"), &|t| t.gusts[k].onset_s);
-        add(format!("gust{k}_duration_s"), &|t| t.gusts[k].duration_s);
-        add(format!("gust{k}_direction_deg"), &|t| t.gusts[k].direction_deg);
+        add(format!("gust{k}_amplitude_mps"), &|t: &TrialInputs| t.gusts[k].amplitude_mps);
+        add(format!("gust{k}_onset_s"), &|t: &TrialInputs| t.gusts[k].onset_s);
+        add(format!("gust{k}_duration_s"), &|t: &TrialInputs| t.gusts[k].duration_s);
+        add(format!("gust{k}_direction_deg"), &|t: &TrialInputs| t.gusts[k].direction_deg);
     }
     for k in 0..draws[0].wind_segments.len() {
-        add(format!("wind_seg{}_speed_mps", k + 1), &|t| t.wind_segments[k].0);
-        add(format!("wind_seg{}_dir_deg", k + 1), &|t| t.wind_segments[k].1);
+        add(format!("wind_seg{}_speed_mps", k + 1), &|t: &TrialInputs| t.wind_segments[k].0);
+        add(format!("wind_seg{}_dir_deg", k + 1), &|t: &TrialInputs| t.wind_segments[k].1);
     }
     if draws[0].wind_ramp.is_some() {
-        add("wind_ramp_to_speed_mps".into(), &|t| t.wind_ramp.map_or(f64::NAN, |r| r.to_speed_mps));
-        add("wind_ramp_start_s".into(), &|t| t.wind_ramp.map_or(f64::NAN, |r| r.start_s));
-        add("wind_ramp_duration_s".into(), &|t| t.wind_ramp.map_or(f64::NAN, |r| r.duration_s));
+        add("wind_ramp_to_speed_mps".into(), &|t: &TrialInputs| t.wind_ramp.map_or(f64::NAN, |r| r.to_speed_mps));
+        add("wind_ramp_start_s".into(), &|t: &TrialInputs| t.wind_ramp.map_or(f64::NAN, |r| r.start_s));
+        add("wind_ramp_duration_s".into(), &|t: &TrialInputs| t.wind_ramp.map_or(f64::NAN, |r| r.duration_s));
     }
     if draws[0].turbulence.is_some() {
-        add("turb_w20_mps".into(), &|t| t.turbulence.and_then(|u| u.w20_mps).unwrap_or(f64::NAN));
-        add("turb_sigma_u_mps".into(), &|t| t.turbulence.map_or(f64::NAN, |u| u.params.sigma_u_mps));
+        add("turb_w20_mps".into(), &|t: &TrialInputs| t.turbulence.and_then(|u| u.w20_mps).unwrap_or(f64::NAN));
+        add("turb_sigma_u_mps".into(), &|t: &TrialInputs| t.turbulence.map_or(f64::NAN, |u| u.params.sigma_u_mps));
     }
     if draws[0].wind_estimate.is_some() {
-        add("wind_est_scale".into(), &|t| t.wind_estimate.map_or(f64::NAN, |e| e.scale));
-        add("wind_est_dir_bias_deg".into(), &|t| t.wind_estimate.map_or(f64::NAN, |e| e.direction_bias_deg));
-        add("wind_est_lag_s".into(), &|t| t.wind_estimate.map_or(f64::NAN, |e| e.lag_s));
+        add("wind_est_scale".into(), &|t: &TrialInputs| t.wind_estimate.map_or(f64::NAN, |e| e.scale));
+        add("wind_est_dir_bias_deg".into(), &|t: &TrialInputs| {
+            t.wind_estimate.map_or(f64::NAN, |e| e.direction_bias_deg)
+        });
+        add("wind_est_lag_s".into(), &|t: &TrialInputs| t.wind_estimate.map_or(f64::NAN, |e| e.lag_s));
     }
     if draws[0].navigation.is_some() {
-        add("nav_position_sigma_m".into(), &|t| t.navigation.map_or(f64::NAN, |n| n.position_sigma_m));
-        add("nav_velocity_sigma_mps".into(), &|t| t.navigation.map_or(f64::NAN, |n| n.velocity_sigma_mps));
-        add("nav_correlation_s".into(), &|t| t.navigation.map_or(f64::NAN, |n| n.correlation_s));
+        add("nav_position_sigma_m".into(), &|t: &TrialInputs| t.navigation.map_or(f64::NAN, |n| n.position_sigma_m));
+        add("nav_velocity_sigma_mps".into(), &|t: &TrialInputs| {
+            t.navigation.map_or(f64::NAN, |n| n.velocity_sigma_mps)
+        });
+        add("nav_correlation_s".into(), &|t: &TrialInputs| t.navigation.map_or(f64::NAN, |n| n.correlation_s));
     }
     rows
 }
@@ -269,11 +285,54 @@ fn sampled_inputs(text: &str) -> Vec<(String, Vec<f64>)> {
 #[test]
 fn first_draws_of_every_sampled_input() {
     assert_golden("every input", &sampled_inputs(EVERY_INPUT), GOLDEN_EVERY_INPUT);
+}
+
+#[test]
+fn first_draws_of_the_ramp_and_sigma_inputs() {
     assert_golden("ramp and sigma", &sampled_inputs(RAMP_AND_SIGMA), GOLDEN_RAMP_AND_SIGMA);
 }
 
-const GOLDEN_EVERY_INPUT: &[(&str, &[u64])] = &[];
-const GOLDEN_RAMP_AND_SIGMA: &[(&str, &[u64])] = &[];
+#[rustfmt::skip]
+const GOLDEN_EVERY_INPUT: &[(&str, &[u64])] = &[
+    ("wind_speed_mps", &[0x40147A810015358E, 0x4020487C84B873D9, 0x3FE8C013B87206EC, 0x3FFD61AC25074428]), // 5.119632722181803e0, 8.14157500030153e0, 7.734469034623692e-1, 1.8363458105489006e0
+    ("wind_dir_deg", &[0x4048CEF32B646D8C, 0x406E83E14DFD8D6C, 0x404053DDE3D8C29E, 0x4063A0AD1B01F0AB]), // 4.961679594424922e1, 2.4412125300905188e2, 3.26552090462112e1, 1.570211310422795e2
+    ("offset_cross_m", &[0xBFFBC2BA68B45D86, 0x3FF771571B2CAD18, 0xBFFA6EAE1A451D3C, 0x3FF824B02ED72FF8]), // -1.7350410547277035e0, 1.465170961523489e0, -1.6520215059443464e0, 1.5089570836744297e0
+    ("offset_heading_deg", &[0x402065B71317DDBD, 0x4029A7FD4C5B35E1, 0x400CAEBF91E0B4DF, 0xBFBE738E50A63BEA]), // 8.198662373221731e0, 1.2828104387411203e1, 3.5853263279628744e0, -1.1895074337938608e-1
+    ("offset_along_m", &[0x401D387643240CFF, 0x400FDB8ECDA34853, 0x4020BABB3B260FA1, 0x4008788C42B51757]), // 7.3051386347535745e0, 3.9822059693770284e0, 8.364709709545254e0, 3.05886127581736e0
+    ("gust0_amplitude_mps", &[0x3FF9BA4C4D43C673, 0x40168EDAEA63240D, 0x40067B03A45ECEAA, 0x400A17A0546A02CA]), // 1.6079829233316587e0, 5.639506971646381e0, 2.8100655404503714e0, 3.2615362734653432e0
+    ("gust0_onset_s", &[0x400C62A6C509584F, 0x4005DC442586FA38, 0x4011829898B024C4, 0x401B2534AC323270]), // 3.5481696504093985e0, 2.732551854306873e0, 4.377535234213784e0, 6.786333742679389e0
+    ("gust0_duration_s", &[0x40020311C95057B5, 0x3FF06DE57FAE84AA, 0x400137865633A180, 0x4001A2B91708609A]), // 2.2514987685817354e0, 1.0268301951948993e0, 2.152111695719384e0, 2.204454593604237e0
+    ("gust0_direction_deg", &[0x404A4EF4EBE244F4, 0x406CA8A9196E7196, 0x4065A89DD16DE8D2, 0x4032DD86F133F071]), // 5.261684940861042e1, 2.2927064200945887e2, 1.7326926490275088e2, 1.886534030454681e1
+    ("gust1_amplitude_mps", &[0x400EAE5987812BAB, 0x40015BD163029A4D, 0x3FE8FA00C939E2D6, 0x4009401F74F9096D]), // 3.8351317011160595e0, 2.1698329672974865e0, 7.805179529378516e-1, 3.156309999322892e0
+    ("gust1_onset_s", &[0x401051ED758E4655, 0x401B44396016A5F4, 0x4017DD6BD546CD34, 0x401B21B89945BC3E]), // 4.080007397469292e0, 6.816625119573917e0, 5.96623166317595e0, 6.782930750733668e0
+    ("gust1_duration_s", &[0x4003512E28371A5F, 0x3FF5DB9397112B18, 0x4003B9DB88B181EB, 0x3FF64B3622A68226]), // 2.414638818914042e0, 1.366107549768179e0, 2.465750759045695e0, 1.393362174370972e0
+    ("gust1_direction_deg", &[0x406EA1CD8BEC504F, 0x40750CD12A274E79, 0x4000CB0CE7AA488A, 0x4070B738A42695B5]), // 2.4505634113459607e2, 3.3680106559137454e2, 2.0991457079736096e0, 2.6745132842132745e2
+    ("wind_seg1_speed_mps", &[0x400874D7EAC43B1F, 0x40237018CA77AA5E, 0x3FD5A27BBDBA8538, 0x401C83F27FC0C4C2]), // 3.0570524541029864e0, 9.71893913946877e0, 3.380421974962533e-1, 7.128854747906361e0
+    ("wind_seg1_dir_deg", &[0x4074A515D4E57E28, 0x4071E6F3CC96F400, 0x406A9FA87EF5DB63, 0x4072695FC0A2729A]), // 3.3031782998700737e2, 2.8643452128377976e2, 2.1298931835192624e2, 2.9458587707000845e2
+    ("wind_seg2_speed_mps", &[0x4009677630B0F21C, 0x4014B7DC72327F97, 0x401929D20C33A907, 0x40103C4A8DAE8AA2]), // 3.1755183986663393e0, 5.179551872570207e0, 6.290840330746739e0, 4.058878148821039e0
+    ("wind_seg2_dir_deg", &[0x4003534093157ADD, 0x406492AB698C8B87, 0x407179199A5CCED8, 0x4037434810BCBF9B]), // 2.415650509922996e0, 1.6458342435312463e2, 2.795687507272064e2, 2.326281838043324e1
+    ("turb_w20_mps", &[0x401BFA13B035ADE6, 0x402C577236A546B4, 0x4023D4D96546B314, 0x401737876D3A1150]), // 6.994215729976963e0, 1.4170793254542652e1, 9.91572109687835e0, 5.80422754923741e0
+    ("turb_sigma_u_mps", &[0x3FEEE2CD49407768, 0x3FFF49E13C96CB57, 0x3FF5E4BFA7CC14F1, 0x3FE9A18C1C81BE72]), // 9.651857786845826e-1, 1.9555370680579551e0, 1.3683468393876945e0, 8.009701306127239e-1
+    ("wind_est_scale", &[0x3FE86A5BB250D3DC, 0x3FF4AF02414DDAC9, 0x3FF47C12BFBB7A99, 0x3FF11FD7A1494ACD]), // 7.629831774453311e-1, 1.2927267600004362e0, 1.2802913178963193e0, 1.0702740001913071e0
+    ("wind_est_dir_bias_deg", &[0xC035CF91444321F0, 0xC011D191E2208169, 0xBFEFAA7C27C2DD26, 0xC02809FBAEB1EE44]), // -2.1810810343160426e1, -4.454658063158015e0, -9.895611549935992e-1, -1.2019498309345302e1
+    ("wind_est_lag_s", &[0x4004ACD6F3E0A887, 0x3FFEE79CB9601C27, 0x3FF2EB9CDCE07580, 0x3FEBE4D2CBCE8F3C]), // 2.5843943646369243e0, 1.9315459481456487e0, 1.1825226428985331e0, 8.716825466731062e-1
+    ("nav_position_sigma_m", &[0x3FDE814C5B4E469C, 0x3FF29F3230BD1F03, 0x40029AAAEC0127E0, 0x3FEAA42EBF3340D0]), // 4.766417400033818e-1, 1.1638662246568294e0, 2.325521320138236e0, 8.325418218974168e-1
+    ("nav_velocity_sigma_mps", &[0x3FCCDCBDF5A61037, 0x3FD268BE77A40D3B, 0x3FC481451C4AE07C, 0x3FD342A2BE629A7D]), // 2.2548651213230794e-1, 2.876430672042322e-1, 1.6019500619382032e-1, 3.0094212143232096e-1
+    ("nav_correlation_s", &[0x3FD490E31DC6191B, 0x3FE35DC651532A36, 0x3FDD51DDEB346AD3, 0x3FF610988F2BFF4F]), // 3.213432112464873e-1, 6.051971042991855e-1, 4.5812175721372944e-1, 1.3790517418528514e0
+];
+#[rustfmt::skip]
+const GOLDEN_RAMP_AND_SIGMA: &[(&str, &[u64])] = &[
+    ("wind_speed_mps", &[0x400EB7C1801FD056, 0x40186CBAC714ADC5, 0x3FE2900ECA558531, 0x3FF609411BC5731E]), // 3.839724541636353e0, 6.106181250226148e0, 5.800851775967769e-1, 1.3772593579116754e0
+    ("wind_dir_deg", &[0x4048CEF32B646D8C, 0x406E83E14DFD8D6C, 0x404053DDE3D8C29E, 0x4063A0AD1B01F0AB]), // 4.961679594424922e1, 2.4412125300905188e2, 3.26552090462112e1, 1.570211310422795e2
+    ("offset_cross_m", &[0x0000000000000000, 0x0000000000000000, 0x0000000000000000, 0x0000000000000000]), // 0e0, 0e0, 0e0, 0e0
+    ("offset_heading_deg", &[0x0000000000000000, 0x0000000000000000, 0x0000000000000000, 0x0000000000000000]), // 0e0, 0e0, 0e0, 0e0
+    ("offset_along_m", &[0x0000000000000000, 0x0000000000000000, 0x0000000000000000, 0x0000000000000000]), // 0e0, 0e0, 0e0, 0e0
+    ("wind_ramp_to_speed_mps", &[0x40241C0DB2347183, 0x402AE07D0F45C0B9, 0x402D2092E1FA2386, 0x40297A2201F61DF4]), // 1.0054791993047507e1, 1.343845412947154e1, 1.4563620626244084e1, 1.2738540707868175e1
+    ("wind_ramp_start_s", &[0x4012D136737ED799, 0x3FFFAD59EC6ED40E, 0x4003EED1691624AA, 0x4002790ED4F58D8A]), // 4.7043092771690675e0, 1.9798220859204352e0, 2.491610356319673e0, 2.3091103208004755e0
+    ("wind_ramp_duration_s", &[0x400CD23CFA2721DE, 0x401B0EDD28A772D3, 0x400EA8F6A736B3A9, 0x40101EC7DDBD928D]), // 3.6026553672020176e0, 6.764515528888938e0, 3.8325017036026634e0, 4.030059303947053e0
+    ("turb_w20_mps", &[0x7FF8000000000000, 0x7FF8000000000000, 0x7FF8000000000000, 0x7FF8000000000000]), // NaN, NaN, NaN, NaN
+    ("turb_sigma_u_mps", &[0x3FF539F51F454798, 0x3FF57BE6B174CA4F, 0x3FE37BB5F7C02AE1, 0x4002AE4095328C1A]), // 1.3266497823246706e0, 1.3427493030436783e0, 6.088514174346892e-1, 2.335084119420128e0
+];
 
 #[test]
 fn first_outputs_of_the_dryden_and_navigation_noise_streams() {
@@ -326,7 +385,15 @@ fn first_outputs_of_the_dryden_and_navigation_noise_streams() {
     assert_golden("dryden and navigation noise", &actual, GOLDEN_NOISE);
 }
 
-const GOLDEN_NOISE: &[(&str, &[u64])] = &[];
+#[rustfmt::skip]
+const GOLDEN_NOISE: &[(&str, &[u64])] = &[
+    ("dryden_u_mps", &[0xBFE6766F5CE70C47, 0xBFE69A8504B64C9E, 0xBFE154F2937F7FE0, 0xBFE1AF9740A456F3]), // -7.019573988440094e-1, -7.063622562440235e-1, -5.416195755788031e-1, -5.526844275034065e-1
+    ("dryden_v_mps", &[0xBFF00C946F9DF26E, 0xBFE9ADC567699D96, 0xBFEBF7006B1A1927, 0xBFE9FA641738AA34]), // -1.0030712471044825e0, -8.024622936035708e-1, -8.739015666804207e-1, -8.118153050939498e-1
+    ("nav_position_x_m", &[0xBFB82C1657CC51F5, 0xBFD69B60D23105E8, 0xBFF0ABE85E65DCFE, 0xBFF24D0324D0AFB5]), // -9.442271846302915e-2, -3.532335331584293e-1, -1.0419696509759997e0, -1.1438018262951861e0
+    ("nav_position_y_m", &[0x400B4E0A0A7D60AD, 0x4008CA49946A4610, 0x40091F45685B59C3, 0x400A9CF5587F98C7]), // 3.4131050891411037e0, 3.098773154729095e0, 3.1402691033246994e0, 3.326639834779687e0
+    ("nav_velocity_x_mps", &[0xBFC374A1FF2A8B27, 0xBFBDE77D16080EE1, 0xBFB1144A84F1DFD7, 0xBFB06420718249C3]), // -1.5199685057913223e-1, -1.168134859836374e-1, -6.67158674785918e-2, -6.402781268324191e-2
+    ("nav_velocity_y_mps", &[0xBFDD5DE7864185BA, 0xBFDE14A20546614A, 0xBFDBC015F05466C5, 0xBFDA8DA0F1F6D4F7]), // -4.5885646925861645e-1, -4.700093318474684e-1, -4.335989806146297e-1, -4.1489432935061593e-1
+];
 
 /// FNV-1a, 64-bit, over bytes (Fowler, Noll & Vo; the variant sampling uses for purposes).
 fn fnv1a(h: &mut u64, bytes: &[u8]) {
@@ -343,12 +410,12 @@ fn fnv1a(h: &mut u64, bytes: &[u8]) {
 fn values_hash(df: &polars::prelude::DataFrame) -> u64 {
     use polars::prelude::*;
     let mut h: u64 = 0xCBF2_9CE4_8422_2325;
-    for c in df.get_columns() {
+    for c in df.columns() {
         fnv1a(&mut h, c.name().as_bytes());
         let s = c.as_materialized_series();
         match s.dtype() {
             DataType::String => {
-                for v in s.str().unwrap() {
+                for v in s.str().unwrap().iter() {
                     match v {
                         Some(v) => fnv1a(&mut h, &[&[1u8][..], v.as_bytes(), &[0]].concat()),
                         None => fnv1a(&mut h, &[0, 0xFF]),
@@ -357,7 +424,7 @@ fn values_hash(df: &polars::prelude::DataFrame) -> u64 {
             }
             _ => {
                 let f = s.cast(&DataType::Float64).unwrap();
-                for v in f.f64().unwrap() {
+                for v in f.f64().unwrap().iter() {
                     match v {
                         Some(v) => fnv1a(&mut h, &[&[1u8][..], &v.to_bits().to_le_bytes()].concat()),
                         None => fnv1a(&mut h, &[0, 0xFF]),
@@ -398,5 +465,5 @@ fn ci_smoke_table_hash() {
     );
 }
 
-const GOLDEN_CI_SMOKE_VALUES: u64 = 0;
-const GOLDEN_CI_SMOKE_BYTES: u64 = 0;
+const GOLDEN_CI_SMOKE_VALUES: u64 = 0x5141_CE6D_AA49_6596;
+const GOLDEN_CI_SMOKE_BYTES: u64 = 0x5CEA_8D40_8FB4_C5CB;

@@ -163,24 +163,11 @@ pub fn metric(name: &str) -> Option<&'static MetricColumn> {
 }
 
 impl TrialMetrics {
-    /// A row with every number 0, no first exit and status `ok`: the
-    /// starting point for rebuilding metrics column by column ([`METRICS`]' `set`).
-    pub fn zero() -> Self {
-        Self {
-            peak_abs_error_m: 0.0,
-            rms_error_m: 0.0,
-            mean_abs_error_m: 0.0,
-            time_outside_band_s: 0.0,
-            band_exits: 0,
-            first_exit_s: None,
-            settle_time_s: 0.0,
-            effort_u2: 0.0,
-            effort_abs_u: 0.0,
-            saturated_fraction: 0.0,
-            final_abs_error_m: 0.0,
-            simulated_s: 0.0,
-            status: TrialStatus::Ok,
-        }
+    /// Some valid row (that of a trial of no steps), the starting point for
+    /// rebuilding metrics column by column through [`METRICS`]' `set`, which
+    /// overwrites every field.
+    pub fn placeholder() -> Self {
+        MetricsAccumulator::new(1.0, 1.0).finish(0.0, false)
     }
 
     /// Every metric as a bit pattern, in [`METRICS`] order.
@@ -305,10 +292,10 @@ mod tests {
     fn metric_list_covers_every_field() {
         // Give every listed column a distinct non-default value through its
         // setter, then read the struct back through serde (which sees every
-        // field): a field with no entry in METRICS keeps its zero and is
+        // field): a field with no entry in METRICS is
         // reported, and a setter or getter wired to the wrong field shows as
         // a mismatch.
-        let mut m = TrialMetrics::zero();
+        let mut m = TrialMetrics::placeholder();
         let mut expected = serde_json::Map::new();
         for (i, c) in METRICS.iter().enumerate() {
             let x = i as f64 + 0.5;
@@ -316,10 +303,13 @@ mod tests {
                 MetricType::F64 => (MetricValue::F64(x), serde_json::json!(x)),
                 MetricType::OptionF64 => (MetricValue::OptionF64(Some(x)), serde_json::json!(x)),
                 MetricType::U32 => (MetricValue::U32(i as u32 + 1), serde_json::json!(i + 1)),
-                MetricType::Status => (MetricValue::Status(TrialStatus::NotCaptured), serde_json::json!("not_captured")),
+                MetricType::Status => {
+                    (MetricValue::Status(TrialStatus::NotCaptured), serde_json::json!("not_captured"))
+                }
             };
             assert!((c.set)(&mut m, v), "{}: setter refused its own type", c.name);
-            assert!(!(c.set)(&mut m, MetricValue::U32(7)) || c.ty == MetricType::U32, "{}: took a foreign type", c.name);
+            let foreign = if c.ty == MetricType::U32 { MetricValue::F64(7.0) } else { MetricValue::U32(7) };
+            assert!(!(c.set)(&mut m, foreign), "{}: took a value of another type", c.name);
             assert_eq!((c.get)(&m), v, "{}: getter reads another field", c.name);
             assert!(expected.insert(c.name.to_string(), json).is_none(), "{} listed twice", c.name);
         }

@@ -60,14 +60,19 @@ pub fn table_rows(trials: &TrialsTable, trial: u64) -> anyhow::Result<Vec<(Strin
         .collect_with_engine(Engine::Streaming)?
         .unwrap_single();
     let laws: Vec<String> = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
-    let mut rows: Vec<TrialMetrics> = vec![TrialMetrics::zero(); laws.len()];
+    let mut rows: Vec<TrialMetrics> = vec![TrialMetrics::placeholder(); laws.len()];
     for c in METRICS {
         let column = df.column(c.name)?;
         let values: Vec<MetricValue> = match c.ty {
-            MetricType::F64 => {
-                column.cast(&DataType::Float64)?.f64()?.iter().map(|v| MetricValue::F64(v.unwrap_or(f64::NAN))).collect()
+            MetricType::F64 => column
+                .cast(&DataType::Float64)?
+                .f64()?
+                .iter()
+                .map(|v| MetricValue::F64(v.unwrap_or(f64::NAN)))
+                .collect(),
+            MetricType::OptionF64 => {
+                column.cast(&DataType::Float64)?.f64()?.iter().map(MetricValue::OptionF64).collect()
             }
-            MetricType::OptionF64 => column.cast(&DataType::Float64)?.f64()?.iter().map(MetricValue::OptionF64).collect(),
             MetricType::U32 => {
                 column.cast(&DataType::UInt32)?.u32()?.iter().map(|v| MetricValue::U32(v.unwrap_or(0))).collect()
             }

@@ -367,8 +367,7 @@ mod tests {
         }
         // The analysis' classification: every column is the trial, the law, a
         // metric or an input, and no metric is taken for an input.
-        let schema: Vec<(String, DataType)> =
-            f.schema().iter().map(|(n, t)| (n.to_string(), t.clone())).collect();
+        let schema: Vec<(String, DataType)> = f.schema().iter().map(|(n, t)| (n.to_string(), t.clone())).collect();
         let inputs = crate::analysis::input_columns(&schema);
         assert!(inputs.contains(&"wind_speed_mps".to_string()) && inputs.contains(&"offset_cross_m".to_string()));
         for n in &names {
