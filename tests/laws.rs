@@ -25,7 +25,7 @@ fn core_defaults() -> Vec<(&'static str, &'static str, f64)> {
         ("plos", "orbit_k1_per_s", plos::DEFAULT_ORBIT_K1_PER_S),
         ("plos", "orbit_k2_per_m_s", plos::DEFAULT_ORBIT_K2_PER_M_S),
         ("plos", "pursuit_m", plos::DEFAULT_PURSUIT_M),
-        ("vector_field", "chi_inf_deg", vector_field::DEFAULT_CHI_INF_DEG),
+        ("vector_field", "chi_inf_rad", vector_field::DEFAULT_CHI_INF_RAD),
         ("vector_field", "k_path_per_m", vector_field::DEFAULT_K_PATH_PER_M),
         ("vector_field", "k_orbit", vector_field::DEFAULT_K_ORBIT),
         ("vector_field", "k_chi_per_s", vector_field::DEFAULT_K_CHI_PER_S),

@@ -10,9 +10,10 @@
 //! orbit they settle on the concentric circle where their command equals the
 //! centripetal acceleration, and the tests compute that circle from the
 //! laws' equations (independently of the simulation) and compare. NLGL's
-//! reference point keeps the orbit itself an equilibrium (the orbit test in `nlgl.rs` shows the command on it is V²/R).
-//! In a steady wind on the orbit the required acceleration varies around
-//! the circle, so the error settles into a periodic cycle; the tests pin its size.
+//! reference point keeps the orbit itself an equilibrium (on the circle its
+//! command is exactly V²/R). In a steady wind on the orbit the required
+//! acceleration varies around the circle, so the error settles into a
+//! periodic cycle; the tests pin its size.
 
 use crosswind_core::guidance::{Aogl, Lqr, Nlgl};
 use crosswind_core::{GuidanceLaw, Line, Orbit, OrbitDirection, Path, Vec2};

@@ -38,6 +38,10 @@ impl From<InvalidParameter> for ParamError {
 pub trait LawConfig {
     /// The core law it builds.
     type Law: GuidanceLaw + Clone + std::fmt::Debug;
+    /// Keys renamed to agree with core's parameter names, (old, new): the
+    /// old key is still parsed, and refused by `build` with a message
+    /// naming the new one.
+    const RENAMED: &'static [(&'static str, &'static str)] = &[];
     /// The `label` key, if given.
     fn label(&self) -> Option<&str>;
     /// Builds the law; `band_m` is the campaign's band. Omitted keys take
@@ -89,6 +93,13 @@ macro_rules! registry {
                 let built = match self { $( LawSpec::$variant(s) => s.build(band_m).map(LawInstance::$variant), )* };
                 built.map_err(|e| (e.key.to_string(), e.message))
             }
+        }
+
+        /// Every law's renamed keys, (law, old key, new key).
+        pub fn renamed_keys() -> Vec<(&'static str, &'static str, &'static str)> {
+            let mut out = Vec::new();
+            $( out.extend(<$spec as LawConfig>::RENAMED.iter().map(|&(old, new)| ($name, old, new))); )*
+            out
         }
 
         /// Every law's documentation, in registry order.
@@ -167,13 +178,26 @@ mod tests {
             // table accepts: exactly the documented ones.
             let e = parse(&format!("law = \"{name}\"\nnot_a_key = 1.0")).unwrap_err().to_string();
             let expected = e.split("expected").nth(1).unwrap_or_else(|| panic!("{name}: {e}"));
-            let mut accepted: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+            let renamed = renamed_keys();
+            let mut accepted: Vec<&str> = expected
+                .split('`')
+                .skip(1)
+                .step_by(2)
+                .filter(|k| !renamed.iter().any(|&(law, old, _)| law == name && old == *k))
+                .collect();
             let mut documented: Vec<&str> = doc.parameters.iter().map(|p| p.key).collect();
             accepted.sort_unstable();
             documented.sort_unstable();
             assert_eq!(accepted, documented, "{name}: keys accepted vs documented");
         }
         assert_eq!(parse("law = \"vector-field\"").unwrap().kind(), "vector_field");
+        // A renamed key is refused under its old name, and the message names the new one.
+        for (law, old, new) in renamed_keys() {
+            let (key, message) = parse(&format!("law = \"{law}\"\n{old} = 60.0")).unwrap().build(4.0).unwrap_err();
+            assert_eq!(key, old);
+            assert!(message.contains(new), "{law}.{old}: {message}");
+        }
+        assert!(!renamed_keys().is_empty());
         assert!(parse("law = \"no_such_law\"").is_err());
     }
 

@@ -7,18 +7,18 @@
 //! parametrisation (transition half-width τ, entry heading χ_e, exponent k,
 //! gain α), whose equations it defers to Nelson, Barber, McLain & Beard,
 //! "Vector Field Path Following for Miniature Air Vehicles", IEEE Trans.
-//! Robotics 23(3), 2007; they are not verified here. crosswind implements the Beard & McLain
-//! form instead and keeps only χ_∞ = χ_e = π/3 from ECC Table I.
+//! Robotics 23(3), 2007 (not verified here). crosswind implements the Beard
+//! & McLain form instead and keeps only χ_∞ = χ_e = π/3 from ECC Table I.
 
 use super::{GuidanceInput, GuidanceLaw, finite_command};
 use crate::error::InvalidParameter;
 use crate::path::Path;
 use crate::vec2::wrap_pi;
-use std::f64::consts::FRAC_PI_2;
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_3};
 
-/// Default approach course χ_∞ far from a line, degrees (ECC 2013 Table I
-/// χ_e = π/3; in degrees because the campaign key `chi_inf_deg` is).
-pub const DEFAULT_CHI_INF_DEG: f64 = 60.0;
+/// Default approach course χ_∞ far from a line, rad (60°: ECC 2013 Table I
+/// χ_e = π/3).
+pub const DEFAULT_CHI_INF_RAD: f64 = FRAC_PI_3;
 /// Default line transition gain k_path, 1/m (mavsim_public template hint).
 pub const DEFAULT_K_PATH_PER_M: f64 = 0.05;
 /// Default orbit transition gain k_orbit, dimensionless (mavsim_public hint).
@@ -77,20 +77,19 @@ pub struct VectorField {
 
 impl Default for VectorField {
     fn default() -> Self {
-        Self::new(DEFAULT_CHI_INF_DEG, DEFAULT_K_PATH_PER_M, DEFAULT_K_ORBIT, DEFAULT_K_CHI_PER_S)
+        Self::new(DEFAULT_CHI_INF_RAD, DEFAULT_K_PATH_PER_M, DEFAULT_K_ORBIT, DEFAULT_K_CHI_PER_S)
             .expect("defaults are valid")
     }
 }
 
 impl VectorField {
-    /// χ_∞ in (0°, 90°] (the book's range), k_path, k_orbit and k_χ > 0. The
+    /// χ_∞ in (0, π/2] (the book's range), k_path, k_orbit and k_χ > 0. The
     /// parameters are named as the campaign file's `[[law]]` keys.
-    pub fn new(chi_inf_deg: f64, k_path_per_m: f64, k_orbit: f64, k_chi_per_s: f64) -> Result<Self, InvalidParameter> {
-        InvalidParameter::require_positive("chi_inf_deg", chi_inf_deg)?;
-        if chi_inf_deg > 90.0 {
-            return Err(InvalidParameter { name: "chi_inf_deg", value: chi_inf_deg, reason: "must be <= 90" });
+    pub fn new(chi_inf_rad: f64, k_path_per_m: f64, k_orbit: f64, k_chi_per_s: f64) -> Result<Self, InvalidParameter> {
+        InvalidParameter::require_positive("chi_inf_rad", chi_inf_rad)?;
+        if chi_inf_rad > FRAC_PI_2 {
+            return Err(InvalidParameter { name: "chi_inf_rad", value: chi_inf_rad, reason: "must be <= pi/2" });
         }
-        let chi_inf_rad = chi_inf_deg.to_radians();
         InvalidParameter::require_positive("k_path_per_m", k_path_per_m)?;
         InvalidParameter::require_positive("k_orbit", k_orbit)?;
         InvalidParameter::require_positive("k_chi_per_s", k_chi_per_s)?;
@@ -173,14 +172,7 @@ mod tests {
     use crate::guidance::test_support::{assert_finite_on_awkward_inputs, input_at, line, orbit};
     use crate::path::{Line, Orbit, OrbitDirection};
     use crate::vec2::Vec2;
-    use std::f64::consts::{FRAC_PI_3, FRAC_PI_4, PI};
-
-    #[test]
-    fn default_approach_course_is_eccs_pi_over_3_exactly() {
-        // Given in degrees, it must still be the radian value ECC 2013 prints, to the bit.
-        assert_eq!(VectorField::default().chi_inf_rad(), FRAC_PI_3);
-        assert_eq!(VectorField::new(90.0, 0.05, 10.0, 1.0).unwrap().chi_inf_rad(), FRAC_PI_2);
-    }
+    use std::f64::consts::{FRAC_PI_4, PI};
 
     #[test]
     fn line_field_is_beard_mclain_in_left_positive_form() {
@@ -350,10 +342,10 @@ mod tests {
     #[test]
     fn rejects_bad_parameters() {
         assert!(VectorField::new(0.0, 0.05, 10.0, 1.0).is_err());
-        assert_eq!(VectorField::new(90.5, 0.05, 10.0, 1.0).unwrap_err().name, "chi_inf_deg");
-        assert!(VectorField::new(90.0, 0.05, 10.0, 1.0).is_ok());
-        assert!(VectorField::new(60.0, 0.0, 10.0, 1.0).is_err());
-        assert!(VectorField::new(60.0, 0.05, -1.0, 1.0).is_err());
-        assert!(VectorField::new(60.0, 0.05, 10.0, f64::NAN).is_err());
+        assert!(VectorField::new(2.0, 0.05, 10.0, 1.0).is_err());
+        assert!(VectorField::new(FRAC_PI_2, 0.05, 10.0, 1.0).is_ok());
+        assert!(VectorField::new(FRAC_PI_3, 0.0, 10.0, 1.0).is_err());
+        assert!(VectorField::new(FRAC_PI_3, 0.05, -1.0, 1.0).is_err());
+        assert!(VectorField::new(FRAC_PI_3, 0.05, 10.0, f64::NAN).is_err());
     }
 }
