@@ -116,7 +116,8 @@ fn aogl_and_lqr_settle_on_the_predicted_circle_in_both_directions() {
     // d < 0 (weight below 1), CW at d > 0 (weight above 1). LQR with unit
     // weights: k_d = 1 and d² + R·|d| − V² = 0 (2.475 m outside).
     let aogl_k = |d: f64| (4.0 / (4.0 - d)).abs().sqrt();
-    let cases: Vec<(Box<dyn GuidanceLaw>, Box<dyn Fn(f64) -> f64>)> = vec![
+    type Gain = Box<dyn Fn(f64) -> f64>;
+    let cases: Vec<(Box<dyn GuidanceLaw>, Gain)> = vec![
         (Box::new(Aogl::default()), Box::new(aogl_k)),
         (Box::new(Lqr::new(1.0, 1.0, 1.0).unwrap()), Box::new(|_| 1.0)),
     ];
