@@ -3,7 +3,7 @@
 //! Each law is one file in `crosswind-core/src/guidance/` (the maths) and
 //! one here (`laws/NAME.rs`: the `[[law]]` keys, how they build the law, and
 //! the law's entry in `crosswind laws`, defaults read from core's
-//! constants). The one list below, [`registry!`], makes everything else from
+//! constants). The one list below, `registry!`, makes everything else from
 //! those files: the [`LawSpec`] a campaign file parses into, the
 //! [`LawInstance`] the step loop dispatches through by `match` (no virtual
 //! call), the names and the catalogue. Adding a law: its core file, its file
