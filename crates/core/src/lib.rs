@@ -5,7 +5,7 @@
 //! deterministic function of its inputs, so the simulation and campaign
 //! crates can rely on bit-identical answers across threads and machines.
 //!
-//! Conventions (fixed by `shared/reference/README.md`): plan frame x East,
+//! Conventions (README.md, "Conventions"): plan frame x East,
 //! y North, angles counter-clockwise from +x, cross-track error `d` positive
 //! to the LEFT of the direction of travel, lateral acceleration `u` positive
 //! for a left turn, every law outputs `u` in m/s².

@@ -1,8 +1,7 @@
 //! Carrot chasing: the virtual-target-point pursuit law of Sujit, Saripalli &
 //! Sousa, "An Evaluation of UAV Path Following Algorithms", ECC 2013,
-//! Algorithm 1 (line) and its loiter variant (paper.md §8.2), with the
-//! misprints fixed as paper.md §7 item 15 resolves them and the units as
-//! §7 item 13 resolves them.
+//! Algorithm 1 (line) and its loiter variant, with the misprints fixed and
+//! the units made consistent as docs/modelling-choices.md M15 and M13 say.
 
 use super::{GuidanceInput, GuidanceLaw, SpeedReference, finite_command};
 use crate::error::InvalidParameter;
@@ -15,8 +14,8 @@ pub const DEFAULT_DELTA_M: f64 = 100.0;
 pub const DEFAULT_LAMBDA_RAD: f64 = 0.2;
 /// Default gain κ on the angle error, 1/s.
 ///
-/// ECC 2013 never gives κ (paper.md §7 item 15: "choose κ so that v·κ ≤ u_max
-/// at a 45° error"). For the seed paper's vehicle (v = 25 m/s,
+/// ECC 2013 never gives κ (docs/modelling-choices.md M15: κ such that
+/// v·κ reaches u_max at a 45° error). For the seed paper's vehicle (v = 25 m/s,
 /// u_max = v²/75 m = 8.333 m/s²) that bound is κ ≤ u_max/(v·π/4) = 0.4244 1/s;
 /// crosswind rounds it down to 0.42 1/s (25·0.42·π/4 = 8.25 m/s²).
 pub const DEFAULT_KAPPA_PER_S: f64 = 0.42;
@@ -40,7 +39,7 @@ pub const COINCIDENT_REL: f64 = 1e-9;
 /// At the centre the bearing is the orbit's convention (+x).
 ///
 /// **Command.** ψ_d = atan2(s − p) and `u = V·κ·wrap(ψ_d − χ)`: ECC's
-/// u = κ(ψ_d − ψ) is a turn rate (paper.md §7 item 13), the factor V makes it
+/// u = κ(ψ_d − ψ) is a turn rate (docs/modelling-choices.md M13), the factor V makes it
 /// a lateral acceleration. With [`SpeedReference::Ground`] (default) V is the
 /// ground speed V_g and χ the course atan2(v_g): ECC states that "with wind,
 /// v_g and χ are considered", and CSM 2014 writes χ̇ = κ(χ_d − χ),

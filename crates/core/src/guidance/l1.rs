@@ -2,7 +2,7 @@
 //! Guidance Logic for Trajectory Tracking", AIAA GNC 2004) as Riseborough,
 //! Jones & Tridgell recast it for APM ("L1 control for APM", 2013: explicit
 //! period and damping, explicit capture angle, PD loiter) and as the two
-//! autopilots ship it (laws.md §3–4):
+//! autopilots ship it:
 //!
 //! - PX4 (legacy): repository `PX4/PX4-Autopilot`, `src/lib/l1/ECL_L1_Pos_Controller.cpp`
 //!   (`navigate_waypoints`, `navigate_loiter`, `set_l1_period`, `set_l1_damping`);
@@ -15,7 +15,7 @@
 //! crosswind's convention (x East, y North, d and u positive LEFT). Because the
 //! (N, E) → (E, N) swap is a mirror, every dot product, cross product and
 //! atan2 keeps its coordinate form, and the sources' circle flag (+1 =
-//! clockwise) becomes s = +1 counter-clockwise (README.md, laws.md header).
+//! clockwise) becomes s = +1 counter-clockwise (README.md, sign conventions).
 
 use super::{GuidanceInput, GuidanceLaw, finite_command};
 use crate::error::InvalidParameter;
@@ -24,15 +24,15 @@ use crate::vec2::Vec2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-/// PX4 FW_L1_PERIOD default, s (laws.md §3).
+/// PX4 FW_L1_PERIOD default, s (`src/modules/fw_pos_control_l1/fw_pos_control_l1_params.c`).
 pub const PX4_PERIOD_S: f64 = 20.0;
-/// PX4 FW_L1_DAMPING default (laws.md §3).
+/// PX4 FW_L1_DAMPING default (`src/modules/fw_pos_control_l1/fw_pos_control_l1_params.c`).
 pub const PX4_DAMPING: f64 = 0.75;
-/// ArduPilot NAVL1_PERIOD default, s (laws.md §4; `AP_L1_Control.cpp` var_info).
+/// ArduPilot NAVL1_PERIOD default, s (`AP_L1_Control.cpp` var_info).
 pub const ARDUPILOT_PERIOD_S: f64 = 17.0;
-/// ArduPilot NAVL1_DAMPING default (laws.md §4).
+/// ArduPilot NAVL1_DAMPING default (`AP_L1_Control.cpp` var_info).
 pub const ARDUPILOT_DAMPING: f64 = 0.75;
-/// ArduPilot NAVL1_XTRACK_I default, 1/s (laws.md §4).
+/// ArduPilot NAVL1_XTRACK_I default, 1/s (`AP_L1_Control.cpp` var_info).
 pub const ARDUPILOT_XTRACK_I_GAIN: f64 = 0.02;
 /// ArduPilot's limit on sin η1, i.e. a 45° capture angle, written as the
 /// source writes it (0.7071, not exactly 1/√2).
@@ -84,7 +84,7 @@ impl L1Preset {
     }
 }
 
-/// L1 guidance with period T and damping ζ (laws.md §3–4).
+/// L1 guidance with period T and damping ζ (Park, Deyst & How 2004; Riseborough et al. 2013).
 ///
 /// ```text
 /// L1 = ζ·T·V_g/π,   K_L1 = 4ζ²,   u = K_L1·V_g²/L1·sin η = (4πζ/T)·V_g·sin η,   |η| ≤ π/2
@@ -135,7 +135,7 @@ impl L1Preset {
 /// when |η| > 0.9π flips sign), the loiter-reached hysteresis and
 /// MIN_GROUNDSPD (an airspeed demand; crosswind's vehicle flies at constant airspeed).
 ///
-/// **Linearisation** (laws.md §7 item 1): on a line in still air, for small d
+/// **Linearisation** (after Park, Deyst & How 2004): on a line in still air, for small d
 /// and heading error, η ≈ −d/L1 − ḋ/V, so u ≈ −(2π/T)²·d − (4πζ/T)·ḋ and,
 /// with d̈ = u, the loop is second order with ωn = 2π/T and damping ζ,
 /// independent of speed.
@@ -376,7 +376,7 @@ mod tests {
         assert_eq!((px4.period_s(), px4.damping(), px4.xtrack_i_gain(), px4.capture_sin_max()), (20.0, 0.75, 0.0, 1.0));
         let ap = L1::from_preset(L1Preset::Ardupilot);
         assert_eq!((ap.period_s(), ap.damping(), ap.xtrack_i_gain(), ap.capture_sin_max()), (17.0, 0.75, 0.02, 0.7071));
-        // laws.md §3: L1 ≈ 72 m at T = 20 s, ζ = 0.75, V = 15 m/s (PX4 issue #12406).
+        // L1 = ζ·T·V/π ≈ 72 m at T = 20 s, ζ = 0.75, V = 15 m/s (PX4 issue #12406).
         assert!((px4.l1_distance_m(15.0) - 0.75 * 20.0 * 15.0 / PI).abs() < 1e-12);
         assert!((px4.l1_distance_m(15.0) - 71.6).abs() < 0.05);
         let custom = L1::new(L1Preset::Ardupilot, Some(12.0), Some(0.8)).unwrap();
@@ -437,7 +437,7 @@ mod tests {
 
     #[test]
     fn linearised_line_loop_has_the_designed_frequency_and_damping() {
-        // laws.md §7 item 1: u = (4πζ/T)·V_g·sin η ⇒ ωn = 2π/T, damping ζ, for any speed.
+        // Park, Deyst & How 2004: u = (4πζ/T)·V_g·sin η ⇒ ωn = 2π/T, damping ζ, for any speed.
         for law in [
             L1::from_preset(L1Preset::Px4),
             L1::from_preset(L1Preset::Ardupilot),
@@ -626,7 +626,7 @@ mod tests {
         let mut law = L1::from_preset(L1Preset::Ardupilot).with_moving_forwards_fallback(true);
         let u = law.command(&inp);
         // v := 0.1 m/s along the heading: η2 = −0.3 rad, L1 = 0.41 m so η1 is at the 45° limit,
-        // and |u| ≤ (4πζ/T)·0.1 m/s ≈ 0.055 m/s² (laws.md §4).
+        // and |u| ≤ (4πζ/T)·0.1 m/s ≈ 0.055 m/s² (`AP_L1_Control.cpp`, `update_waypoint`).
         let expected = 4.0 * PI * 0.75 / 17.0 * 0.1 * ((-0.7071f64).asin() - 0.3).sin();
         assert!((u - expected).abs() < 1e-12, "{u} vs {expected}");
         assert!(u.abs() <= 4.0 * PI * 0.75 / 17.0 * 0.1);

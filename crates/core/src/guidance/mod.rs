@@ -3,7 +3,7 @@
 //! Every law implements [`GuidanceLaw`] and lives in its own file. A law
 //! returns the *unclipped* lateral acceleration in m/s² (positive = left
 //! turn); the vehicle model applies its own limit, so every law is clipped
-//! identically (paper.md §7 item 4). Laws must return a finite command for
+//! identically (docs/modelling-choices.md M3). Laws must return a finite command for
 //! every finite input: the campaign runs millions of steps in conditions no
 //! one checked by hand, and one NaN would poison a whole trial.
 

@@ -1,7 +1,7 @@
 //! NLGL: the nonlinear guidance law of Park, Deyst & How, "Performance and
 //! Lyapunov Stability of a Nonlinear Path-Following Guidance Method",
 //! J. Guidance, Control, and Dynamics 30(6), 2007, eq. (1) — as the seed
-//! paper compares it (paper.md §4).
+//! paper compares it (Ratnoo, Sujit & Kothari 2011, Sec. 5).
 
 use super::{GuidanceInput, GuidanceLaw, finite_command};
 use crate::error::InvalidParameter;
@@ -21,7 +21,7 @@ pub enum SpeedReference {
     #[default]
     Ground,
     /// Airspeed and heading (ECC 2013 Algorithm 2 read literally); leaves a
-    /// steady offset L1·W/V in crosswind (paper.md §7 item 6).
+    /// steady offset L1·W/V in crosswind (docs/modelling-choices.md M5).
     Air,
 }
 
@@ -47,7 +47,7 @@ impl SpeedReference {
 /// The reference point is the forward intersection of the circle of radius
 /// L1 about the vehicle with the path. When there is none (|d| > L1 on a
 /// line; on a circle, |R′ − Rc| > L1 or L1 > 2Rc), crosswind aims at the
-/// closest path point instead (paper.md §7 item 11): the vehicle then flies
+/// closest path point instead (docs/modelling-choices.md M10): the vehicle then flies
 /// straight at the path until the circle meets it. η is the CCW angle from
 /// the velocity to the reference point; sin η is taken from a cross product
 /// (sin η = cross(v, L)/(|v|·|L|)), so no trigonometric call is needed.

@@ -1,5 +1,5 @@
 //! NPFG: PX4's nonlinear path following guidance (T. Stastny, ETH ASL 2021),
-//! single-class version (laws.md §2.1), after Stastny & Siegwart, "On Flying
+//! single-class version, after Stastny & Siegwart, "On Flying
 //! Backwards: Preventing Run-away of Small, Low-speed, Fixed-wing UAVs in
 //! Strong Winds", IROS 2019 (arXiv 1908.01381).
 //!
@@ -9,8 +9,8 @@
 //! `navigateLoiter`); the 2025 split `src/lib/npfg/DirectionalGuidance.cpp`
 //! (the |κ| fix of the effective curvature, `NPFG_EPSILON`) and
 //! `CourseToAirspeedRefMapper.cpp`, whose unit tests `NpfgTest.cpp` are
-//! reproduced below (laws.md §2.5). Parameter defaults: PX4's
-//! `fw_path_navigation_params.c` / `fw_lat_long_params.yaml` (laws.md §2.3).
+//! reproduced below. Parameter defaults: PX4's
+//! `fw_path_navigation_params.c` / `fw_lat_long_params.yaml`.
 //!
 //! PX4 is NED and right-positive; the (N, E) → (E, N) swap is a mirror, so
 //! every formula keeps its coordinate form and its signed outputs become
@@ -71,7 +71,7 @@ pub enum HeadingReference {
     AirspeedReference,
 }
 
-/// Step G's "feasible at V_max with a headwind component" branch (laws.md §2.6).
+/// Step G's "feasible at V_max with a headwind component" branch (`CourseToAirspeedRefMapper.cpp`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RegulationReference {
@@ -84,7 +84,7 @@ pub enum RegulationReference {
     Px4Literal,
 }
 
-/// NPFG tuning. Defaults are PX4's parameters (laws.md §2.3).
+/// NPFG tuning. Defaults are PX4's parameters (`fw_path_navigation_params.c`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NpfgParams {
@@ -171,7 +171,7 @@ pub struct NpfgOutput {
     pub min_ground_speed_ref_mps: f64,
 }
 
-/// Nonlinear path following guidance (laws.md §2.1, single class).
+/// Nonlinear path following guidance (PX4 `npfg.cpp`, single class).
 ///
 /// Inputs: ground velocity v_g, the wind **estimate** ŵ (never the true
 /// wind), the path's tangent t̂, curvature κ and cross-track error d.
@@ -624,7 +624,7 @@ mod tests {
         Between(f64, f64),
     }
 
-    /// NpfgTest.cpp (CourseToAirspeedRefMapper), laws.md §2.5, converted:
+    /// NpfgTest.cpp (CourseToAirspeedRefMapper), converted:
     /// wind (N, E) → w = (E, N), bearing β → ψ_b = π/2 − β. All with V_sp = 15
     /// and g_min = 5 m/s. Columns: name, w, ψ_b, V_max, expected heading,
     /// expected minimum airspeed for the bearing.
@@ -637,12 +637,12 @@ mod tests {
         vec![
             ("NoWind, north", Vec2::ZERO, FRAC_PI_2, 20.0, Expect::Exactly(FRAC_PI_2), 5.0),
             ("NoWind, east (PX4 file)", Vec2::ZERO, 0.0, 20.0, Expect::Exactly(0.0), 5.0),
-            ("NoWind, south (laws.md)", Vec2::ZERO, -FRAC_PI_2, 20.0, Expect::Exactly(-FRAC_PI_2), 5.0),
+            ("NoWind, south", Vec2::ZERO, -FRAC_PI_2, 20.0, Expect::Exactly(-FRAC_PI_2), 5.0),
             ("LightCrossWind, north", Vec2::new(6.0, 0.0), FRAC_PI_2, 20.0, Expect::Exactly(light), 61f64.sqrt()),
             ("LightCrossWind, south", Vec2::new(6.0, 0.0), -FRAC_PI_2, 20.0, Expect::Exactly(-light), 61f64.sqrt()),
             ("StrongHeadWind", Vec2::new(0.0, -16.0), FRAC_PI_2, 25.0, Expect::Exactly(FRAC_PI_2), 21.0),
             ("StrongTailWind (PX4 file)", Vec2::new(16.0, 0.0), 0.0, 25.0, Expect::Exactly(0.0), 0.0),
-            ("StrongTailWind (laws.md)", Vec2::new(0.0, -16.0), -FRAC_PI_2, 25.0, Expect::Exactly(-FRAC_PI_2), 0.0),
+            ("StrongTailWind", Vec2::new(0.0, -16.0), -FRAC_PI_2, 25.0, Expect::Exactly(-FRAC_PI_2), 0.0),
             ("ExcessHeadWind, north", Vec2::new(0.0, -25.0), FRAC_PI_2, 25.0, Expect::Exactly(FRAC_PI_2), 25.0),
             (
                 "ExcessHeadWind, north, V_max 35",
@@ -656,7 +656,7 @@ mod tests {
             ("ExcessHeadWind, NE", Vec2::new(0.0, -25.0), FRAC_PI_4, 20.0, Expect::Between(FRAC_PI_4, PI), 20.0),
             ("ExcessHeadWind, NE (exact)", Vec2::new(0.0, -25.0), FRAC_PI_4, 20.0, Expect::Exactly(ne), 20.0),
             ("ExcessTailWind (PX4 file)", Vec2::new(25.0, 0.0), 0.0, 25.0, Expect::Exactly(0.0), 0.0),
-            ("ExcessTailWind (laws.md)", Vec2::new(0.0, -25.0), -FRAC_PI_2, 25.0, Expect::Exactly(-FRAC_PI_2), 0.0),
+            ("ExcessTailWind", Vec2::new(0.0, -25.0), -FRAC_PI_2, 25.0, Expect::Exactly(-FRAC_PI_2), 0.0),
             ("ExcessCrossWind, V_max 25", Vec2::new(30.0, 0.0), FRAC_PI_2, 25.0, Expect::Between(FRAC_PI_2, PI), 25.0),
             (
                 "ExcessCrossWind, V_max 25 (exact)",
@@ -778,7 +778,7 @@ mod tests {
 
     #[test]
     fn zero_wind_small_errors_behave_like_l1() {
-        // laws.md §7 item 1: in still air NPFG(P, ζ) and L1(T = P, ζ) share the
+        // In still air NPFG(P, ζ) and L1(T = P, ζ) share the
         // feedback core (4πζ/P)·V·sin η with e_b = ζ·P·V_g = π·L1; so their
         // small-error line loops both have ωn = 2π/P and damping ζ.
         for (period, damping) in [(20.0, 0.75), (10.0, 0.7)] {
@@ -885,7 +885,7 @@ mod tests {
     #[test]
     fn regulation_branch_sign() {
         // Min ground speed and track keeping off, regulation on; 16 m/s headwind
-        // along the bearing at V_nom = 15 < 16 < V_max = 20: the branch laws.md §2.6 discusses.
+        // along the bearing at V_nom = 15 < 16 < V_max = 20: the branch of `CourseToAirspeedRefMapper.cpp`.
         let b = Vec2::new(1.0, 0.0);
         let wind = Vec2::new(-16.0, 0.0);
         let make = |r| {
