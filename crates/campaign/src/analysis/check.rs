@@ -8,12 +8,26 @@
 //! max = 7.0                          # and/or min
 //! filter = "wind_speed_mps < 10"     # optional: COLUMN OP NUMBER, OP one of < <= > >= == !=
 //! ```
+//!
+//! The statistics are the summary's (`crate::output::summary`): `pNN` is the
+//! linear-interpolation percentile, `wilks95` the one-sided 95/95 Wilks
+//! bound (at least 59 trials), `violation_rate` counts trials with time
+//! outside the band or diverged, `violation_rate_hi95` is the upper end of
+//! its two-sided 95 % Clopper–Pearson interval.
+//!
+//! Nulls (e.g. `first_exit_s` of a trial that never left the band) and NaN:
+//! a filter never keeps a row whose column is null or NaN, whatever the
+//! operator (as SQL's `NULL != 3` is not true); a statistic over values of
+//! which any is null or NaN is not available and the gate FAILS, naming the
+//! count — add a filter such as `first_exit_s >= 0` to gate only the trials
+//! that have a value. A gate whose filter keeps no trial fails too: no gate
+//! passes vacuously.
 
 use super::summarize::group_stats;
 use super::{LawRows, TrialsTable, load, numeric_columns, schema};
 use crate::error::{CliError, InputError};
 use crate::spec::parse_toml;
-use crate::stats::quantile_linear;
+use crate::stats::{exact_mean, has_nan, quantile_linear, sorted};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -96,7 +110,11 @@ impl Filter {
         }
         None
     }
+    /// Whether a row with value `x` passes; never for a null (NaN) value.
     pub fn keep(&self, x: f64) -> bool {
+        if x.is_nan() {
+            return false;
+        }
         match self.op {
             "<" => x < self.value,
             "<=" => x <= self.value,
@@ -147,7 +165,7 @@ impl GateResult {
             (None, Some(hi)) => format!("<= {hi}"),
             (None, None) => String::new(),
         };
-        let value = self.value.map(|v| format!("{v:.4}")).unwrap_or_else(|| "n/a".into());
+        let value = self.value.map(format_value).unwrap_or_else(|| "n/a".into());
         let note = if self.note.is_empty() { String::new() } else { format!("  ({})", self.note) };
         format!(
             "{}  {what}{filt} = {value}  limit {limit}  [{} trials]{note}",
@@ -155,6 +173,14 @@ impl GateResult {
             self.trials
         )
     }
+}
+
+/// A gate's value with four decimals, and at least four significant digits
+/// (a saturated fraction of 0.0046 is shown as 0.004609, comparable with
+/// limits such as 0.004562).
+fn format_value(v: f64) -> String {
+    let digits = if v.is_finite() && v != 0.0 { (3 - v.abs().log10().floor() as i64).clamp(4, 17) } else { 4 };
+    format!("{v:.*}", digits as usize)
 }
 
 /// Reads and validates a thresholds file against the columns and laws of
@@ -254,15 +280,24 @@ pub fn evaluate(gate: &Gate, rows: &LawRows) -> GateResult {
         }
     };
     let col = rows.col(&gate.metric);
-    let mut v: Vec<f64> = idx.iter().map(|&i| col[i]).collect();
-    v.sort_by(f64::total_cmp);
+    let v = sorted(idx.iter().map(|&i| col[i]));
     let mut note = String::new();
+    let rate = matches!(gate.stat, Stat::ViolationRate | Stat::ViolationRateHi95);
     let value = if idx.is_empty() {
         note = "no trials pass the filter".into();
         None
+    } else if !rate && has_nan(&v) {
+        let k = v.iter().filter(|x| x.is_nan()).count();
+        note = format!(
+            "{k} of {} trials have no value (null or NaN) of {}; filter them out, e.g. {} >= 0",
+            v.len(),
+            gate.metric,
+            gate.metric
+        );
+        None
     } else {
         match gate.stat {
-            Stat::Mean => Some(v.iter().sum::<f64>() / v.len() as f64),
+            Stat::Mean => Some(exact_mean(&v)),
             Stat::Min => v.first().copied(),
             Stat::Max => v.last().copied(),
             Stat::Quantile(q) => Some(quantile_linear(&v, q)),
@@ -272,7 +307,7 @@ pub fn evaluate(gate: &Gate, rows: &LawRows) -> GateResult {
                     Stat::ViolationRate => Some(g.violation_rate.value),
                     Stat::ViolationRateHi95 => g.violation_rate.hi95,
                     _ => {
-                        if g.wilks_95_95_m.is_none() {
+                        if g.wilks_order.is_none() {
                             note = "Wilks 95/95 needs at least 59 trials".into();
                         }
                         // The Wilks order depends on n only; applied to this metric.
@@ -295,8 +330,7 @@ pub fn run(dir: &Path, thresholds: &Path) -> Result<Vec<GateResult>, CliError> {
     let laws_df = load(&trials, &[]).map_err(CliError::Runtime)?;
     let laws: Vec<String> = laws_df.iter().map(|l| l.law.clone()).collect();
     let gates = load_gates(thresholds, &columns, &laws)?;
-    let mut needed: Vec<String> =
-        vec!["peak_abs_error_m".into(), "time_outside_band_s".into(), "effort_u2".into(), "saturated_fraction".into()];
+    let mut needed: Vec<String> = crate::output::summary::SUMMARY_METRICS.map(String::from).to_vec();
     for g in &gates {
         needed.push(g.metric.clone());
         if let Some(f) = &g.filter {
@@ -306,5 +340,15 @@ pub fn run(dir: &Path, thresholds: &Path) -> Result<Vec<GateResult>, CliError> {
     needed.sort();
     needed.dedup();
     let rows = load(&trials, &needed).map_err(CliError::Runtime)?;
-    Ok(gates.iter().map(|g| evaluate(g, rows.iter().find(|r| r.law == g.law).expect("law validated"))).collect())
+    gates
+        .iter()
+        .map(|g| match rows.iter().find(|r| r.law == g.law) {
+            Some(r) => Ok(evaluate(g, r)),
+            None => Err(CliError::Runtime(anyhow::anyhow!(
+                "{}: law {} vanished while reading",
+                trials.label.display(),
+                g.law
+            ))),
+        })
+        .collect()
 }

@@ -139,9 +139,20 @@ impl LawRows {
     pub fn is_empty(&self) -> bool {
         self.trial.is_empty()
     }
-    /// Band violation: any time outside the band.
+    /// The columns the summary reads (empty slices for columns not loaded).
+    pub fn summary_values(&self) -> crate::output::summary::LawValues<'_> {
+        crate::output::summary::LawValues {
+            peak_abs_error_m: self.col("peak_abs_error_m"),
+            time_outside_band_s: self.col("time_outside_band_s"),
+            effort_u2: self.col("effort_u2"),
+            saturated_fraction: self.col("saturated_fraction"),
+            diverged: &self.diverged,
+        }
+    }
+    /// Band violation, as the summary counts it
+    /// ([`crate::output::summary::LawValues::violated`]).
     pub fn violated(&self, i: usize) -> bool {
-        self.col("time_outside_band_s")[i] > 0.0
+        self.summary_values().violated(i)
     }
 }
 

@@ -1,22 +1,27 @@
 //! `crosswind summarize DIR`: per-law (and per-bin) statistics of peak
-//! error, band violations and effort, with distribution-free intervals
-//! (statistics.md §1–3), and paired comparisons of the laws (§5).
+//! error, band violations and effort, with distribution-free intervals, and
+//! paired comparisons of the laws on the same trials (exact McNemar test).
+//! The per-group statistics are [`LawSummary`] rows, the same type and
+//! writer as `crosswind run`'s `summary.parquet` (see
+//! [`crate::output::summary`]).
+//!
+//! `--by COLUMN:E0,E1,...,Ek` bins on an input column: [E0, E1), [E1, E2),
+//! …, [Ek−1, Ek] (the last bin closed, so a value equal to the last edge is
+//! in it). A trial whose value lies below E0, above Ek, or is null (e.g. the
+//! inputs of a gust that did not occur) is in no bin: it still counts in the
+//! law's row over all trials, and a note says how many trials each law
+//! left out, so the bins' trial counts need not add up to the law's.
 
 use super::{LawRows, TrialsTable, input_columns, load, schema};
 use crate::error::{CliError, InputError};
+pub use crate::output::summary::{CONFIDENCE, Estimate, LawSummary, WILKS_BETA, WILKS_GAMMA};
+use crate::output::summary::{SUMMARY_METRICS, write_summary};
 use crate::runner::SUMMARY_FILE;
-use crate::stats::{clopper_pearson, mcnemar_exact, quantile_ci_ranks, quantile_linear, wilks_upper_order};
+use crate::stats::{mcnemar_exact, quantile_linear, sorted};
 use crate::table::Table;
 use anyhow::Context;
-use polars::prelude::*;
 use serde::Serialize;
 use std::path::Path;
-
-/// Confidence of every interval here.
-pub const CONFIDENCE: f64 = 0.95;
-/// Coverage and confidence of the Wilks bound.
-pub const WILKS_GAMMA: f64 = 0.95;
-pub const WILKS_BETA: f64 = 0.95;
 
 /// `--by COLUMN:E0,E1,...`: bins [E0, E1), [E1, E2), …, the last one closed.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,7 +50,7 @@ impl BinSpec {
         Ok(Self { column: column.trim().to_string(), edges })
     }
 
-    /// The bin of `x`, if inside the edges.
+    /// The bin of `x`; None below the first edge, above the last, or NaN (null).
     pub fn bin(&self, x: f64) -> Option<usize> {
         let n = self.edges.len() - 1;
         if !(x >= self.edges[0] && x <= self.edges[n]) {
@@ -53,41 +58,6 @@ impl BinSpec {
         }
         Some(self.edges.windows(2).position(|w| x < w[1]).unwrap_or(n - 1))
     }
-}
-
-/// A value with its 95 % interval (None when n is too small for one).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Estimate {
-    pub value: f64,
-    pub lo95: Option<f64>,
-    pub hi95: Option<f64>,
-}
-
-/// Statistics of one law over one group of trials.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GroupStats {
-    pub law: String,
-    /// The binned column, None for all trials.
-    pub by: Option<String>,
-    pub bin_lo: Option<f64>,
-    pub bin_hi: Option<f64>,
-    pub trials: u64,
-    pub peak_mean_m: f64,
-    pub peak_median_m: Estimate,
-    pub peak_p95_m: Estimate,
-    pub peak_p99_m: Estimate,
-    pub peak_max_m: f64,
-    /// One-sided 95/95 Wilks upper bound of peak error: the `wilks_order`-th
-    /// largest value (None with fewer than 59 trials).
-    pub wilks_95_95_m: Option<f64>,
-    pub wilks_order: Option<u64>,
-    pub violations: u64,
-    pub violation_rate: Estimate,
-    pub effort_u2_mean: f64,
-    pub effort_u2_p95: f64,
-    /// Mean over trials of the fraction of steps that saturated.
-    pub saturated_fraction_mean: f64,
-    pub diverged: u64,
 }
 
 /// Law A against law B on the same trials.
@@ -112,94 +82,41 @@ pub struct Comparison {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     pub confidence: f64,
-    pub groups: Vec<GroupStats>,
+    pub groups: Vec<LawSummary>,
     pub comparisons: Vec<Comparison>,
     pub notes: Vec<String>,
 }
 
-fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
-    let mut v: Vec<f64> = v.collect();
-    v.sort_by(f64::total_cmp);
-    v
-}
-
-fn percentile(sorted_v: &[f64], p: f64) -> Estimate {
-    let ci = quantile_ci_ranks(sorted_v.len() as u64, p, CONFIDENCE);
-    Estimate {
-        value: quantile_linear(sorted_v, p),
-        lo95: ci.map(|r| sorted_v[r.lower_rank as usize - 1]),
-        hi95: ci.map(|r| sorted_v[r.upper_rank as usize - 1]),
-    }
-}
-
-fn mean(v: impl Iterator<Item = f64>) -> f64 {
-    let (mut s, mut n) = (0.0, 0usize);
-    for x in v {
-        s += x;
-        n += 1;
-    }
-    if n == 0 { f64::NAN } else { s / n as f64 }
-}
-
 /// Statistics of `rows` restricted to the row indices `idx`.
-pub fn group_stats(rows: &LawRows, idx: &[usize]) -> GroupStats {
-    let peak = rows.col("peak_abs_error_m");
-    let effort = rows.col("effort_u2");
-    let sat = rows.col("saturated_fraction");
-    let n = idx.len() as u64;
-    let p = sorted(idx.iter().map(|&i| peak[i]));
-    let e = sorted(idx.iter().map(|&i| effort[i]));
-    let violations = idx.iter().filter(|&&i| rows.violated(i)).count() as u64;
-    let (lo, hi) = clopper_pearson(violations, n, 1.0 - CONFIDENCE);
-    let wilks_order = wilks_upper_order(n, WILKS_GAMMA, WILKS_BETA);
-    GroupStats {
-        law: rows.law.clone(),
-        by: None,
-        bin_lo: None,
-        bin_hi: None,
-        trials: n,
-        peak_mean_m: mean(p.iter().copied()),
-        peak_median_m: percentile(&p, 0.5),
-        peak_p95_m: percentile(&p, 0.95),
-        peak_p99_m: percentile(&p, 0.99),
-        peak_max_m: p.last().copied().unwrap_or(f64::NAN),
-        wilks_95_95_m: wilks_order.map(|m| p[p.len() - m as usize]),
-        wilks_order,
-        violations,
-        violation_rate: Estimate {
-            value: if n == 0 { f64::NAN } else { violations as f64 / n as f64 },
-            lo95: Some(lo),
-            hi95: Some(hi),
-        },
-        effort_u2_mean: mean(e.iter().copied()),
-        effort_u2_p95: quantile_linear(&e, 0.95),
-        saturated_fraction_mean: mean(idx.iter().map(|&i| sat[i])),
-        diverged: idx.iter().filter(|&&i| rows.diverged[i]).count() as u64,
-    }
+pub fn group_stats(rows: &LawRows, idx: &[usize]) -> LawSummary {
+    LawSummary::compute(&rows.law, &rows.summary_values(), Some(idx))
 }
 
 /// Paired comparison of two laws on the trials both ran.
 pub fn compare(a: &LawRows, b: &LawRows) -> Comparison {
     let pos: std::collections::HashMap<u64, usize> = b.trial.iter().enumerate().map(|(i, &t)| (t, i)).collect();
-    let (pa, pb) = (a.col("peak_abs_error_m"), b.col("peak_abs_error_m"));
+    let (va, vb) = (a.summary_values(), b.summary_values());
+    let (pa, pb) = (va.peak_abs_error_m, vb.peak_abs_error_m);
     let mut delta = Vec::with_capacity(a.len());
     let (mut better, mut ties, mut b_only_a, mut c_only_b) = (0u64, 0u64, 0u64, 0u64);
     for (i, t) in a.trial.iter().enumerate() {
         let Some(&j) = pos.get(t) else { continue };
-        let d = pa[i] - pb[j];
+        // Two equal peaks are a tie, also when both are +∞ (both diverged
+        // with a non-finite state), where the difference would be NaN.
+        let d = if pa[i] == pb[j] { 0.0 } else { pa[i] - pb[j] };
         delta.push(d);
         if d < 0.0 {
             better += 1;
         } else if d == 0.0 {
             ties += 1;
         }
-        match (a.violated(i), b.violated(j)) {
+        match (va.violated(i), vb.violated(j)) {
             (true, false) => b_only_a += 1,
             (false, true) => c_only_b += 1,
             _ => {}
         }
     }
-    delta.sort_by(f64::total_cmp);
+    let delta = sorted(delta);
     let n = delta.len() as u64;
     Comparison {
         law_a: a.law.clone(),
@@ -217,8 +134,7 @@ pub fn compare(a: &LawRows, b: &LawRows) -> Comparison {
 
 /// The columns `summarize` needs.
 pub fn needed_columns(by: &[BinSpec]) -> Vec<String> {
-    let mut c: Vec<String> =
-        ["peak_abs_error_m", "time_outside_band_s", "effort_u2", "saturated_fraction"].map(String::from).to_vec();
+    let mut c: Vec<String> = SUMMARY_METRICS.map(String::from).to_vec();
     c.extend(by.iter().map(|b| b.column.clone()));
     c
 }
@@ -261,20 +177,29 @@ pub fn summarize_rows(laws: &[LawRows], by: &[BinSpec]) -> Summary {
         for rows in laws {
             let x = rows.col(&b.column);
             let mut bins: Vec<Vec<usize>> = vec![Vec::new(); b.edges.len() - 1];
-            let mut outside = 0;
+            let (first, last) = (b.edges[0], b.edges[b.edges.len() - 1]);
+            let (mut below, mut above, mut null) = (0u64, 0u64, 0u64);
             for (i, &v) in x.iter().enumerate() {
                 match b.bin(v) {
                     Some(k) => bins[k].push(i),
-                    None => outside += 1,
+                    None if v < first => below += 1,
+                    None if v > last => above += 1,
+                    None => null += 1,
                 }
             }
-            if outside > 0 {
+            if below + above + null > 0 {
+                let parts: Vec<String> =
+                    [(below, format!("below {first}")), (above, format!("above {last}")), (null, "null".into())]
+                        .into_iter()
+                        .filter(|(k, _)| *k > 0)
+                        .map(|(k, what)| format!("{k} {what}"))
+                        .collect();
                 notes.push(format!(
-                    "{}: {outside} trials have {} outside [{}, {}] and are in no bin",
+                    "{}: {} trials have {} outside [{first}, {last}] ({}) and are in no bin",
                     rows.law,
+                    below + above + null,
                     b.column,
-                    b.edges[0],
-                    b.edges[b.edges.len() - 1]
+                    parts.join(", ")
                 ));
             }
             for (k, idx) in bins.iter().enumerate() {
@@ -285,6 +210,13 @@ pub fn summarize_rows(laws: &[LawRows], by: &[BinSpec]) -> Summary {
                 groups.push(g);
             }
         }
+    }
+    for g in groups.iter().filter(|g| g.by.is_none() && g.diverged > 0) {
+        notes.push(format!(
+            "{}: {} of {} trials diverged (stopped once |d| passed divergence_limit_m or the state was not finite); \
+             they stay in every statistic with the peak error where they stopped (+inf if not finite) and count as violations",
+            g.law, g.diverged, g.trials
+        ));
     }
     let small: Vec<String> = groups
         .iter()
@@ -305,7 +237,7 @@ pub fn summarize_rows(laws: &[LawRows], by: &[BinSpec]) -> Summary {
 }
 
 /// "wind_speed_mps ∈ [0, 5)" for a binned group.
-pub fn bin_label(g: &GroupStats) -> Option<String> {
+pub fn bin_label(g: &LawSummary) -> Option<String> {
     let (c, lo, hi) = (g.by.as_ref()?, g.bin_lo?, g.bin_hi?);
     Some(format!("{c} {lo}–{hi}"))
 }
@@ -320,7 +252,7 @@ fn ci(e: &Estimate, digits: usize) -> String {
 /// The summary as three tables: peak error, violations and effort, and the
 /// paired comparisons (when there are two laws or more).
 pub fn tables(s: &Summary) -> Vec<Table> {
-    let group = |g: &GroupStats| bin_label(g).unwrap_or_else(|| "all".into());
+    let group = |g: &LawSummary| bin_label(g).unwrap_or_else(|| "all".into());
     let mut peak = Table::new(
         "Peak cross-track error |d|, m (95 % order-statistic intervals; Wilks: one-sided 95/95 upper bound, #order statistic)",
         &["law", "group", "trials", "mean", "median [95% CI]", "p95 [95% CI]", "p99 [95% CI]", "max", "Wilks 95/95"],
@@ -410,54 +342,12 @@ pub fn format_tables(s: &Summary) -> String {
     out.join("\n")
 }
 
-/// Writes the groups as `summary.parquet`: the columns of `crosswind run`'s
-/// summary (same names and meaning), then the bin and the new statistics.
-/// Written to a temporary file and renamed, so a failure leaves the old one.
-pub fn write_parquet(path: &Path, s: &Summary) -> anyhow::Result<()> {
-    let g = &s.groups;
-    let f = |h: &dyn Fn(&GroupStats) -> f64| g.iter().map(h).collect::<Vec<f64>>();
-    let o = |h: &dyn Fn(&GroupStats) -> Option<f64>| g.iter().map(h).collect::<Vec<Option<f64>>>();
-    let u = |h: &dyn Fn(&GroupStats) -> u64| g.iter().map(h).collect::<Vec<u64>>();
-    let mut df = DataFrame::new(
-        g.len(),
-        vec![
-            Column::new("law".into(), g.iter().map(|r| r.law.clone()).collect::<Vec<_>>()),
-            Column::new("trials".into(), u(&|r| r.trials)),
-            Column::new("peak_mean_m".into(), f(&|r| r.peak_mean_m)),
-            Column::new("peak_median_m".into(), f(&|r| r.peak_median_m.value)),
-            Column::new("peak_p95_m".into(), f(&|r| r.peak_p95_m.value)),
-            Column::new("peak_p99_m".into(), f(&|r| r.peak_p99_m.value)),
-            Column::new("peak_max_m".into(), f(&|r| r.peak_max_m)),
-            Column::new("violations".into(), u(&|r| r.violations)),
-            Column::new("violation_rate".into(), f(&|r| r.violation_rate.value)),
-            Column::new("violation_rate_lo95".into(), f(&|r| r.violation_rate.lo95.unwrap_or(f64::NAN))),
-            Column::new("violation_rate_hi95".into(), f(&|r| r.violation_rate.hi95.unwrap_or(f64::NAN))),
-            Column::new("effort_u2_mean".into(), f(&|r| r.effort_u2_mean)),
-            Column::new("diverged".into(), u(&|r| r.diverged)),
-            Column::new("by".into(), g.iter().map(|r| r.by.clone()).collect::<Vec<Option<String>>>()),
-            Column::new("bin_lo".into(), o(&|r| r.bin_lo)),
-            Column::new("bin_hi".into(), o(&|r| r.bin_hi)),
-            Column::new("peak_median_lo95_m".into(), o(&|r| r.peak_median_m.lo95)),
-            Column::new("peak_median_hi95_m".into(), o(&|r| r.peak_median_m.hi95)),
-            Column::new("peak_p95_lo95_m".into(), o(&|r| r.peak_p95_m.lo95)),
-            Column::new("peak_p95_hi95_m".into(), o(&|r| r.peak_p95_m.hi95)),
-            Column::new("peak_p99_lo95_m".into(), o(&|r| r.peak_p99_m.lo95)),
-            Column::new("peak_p99_hi95_m".into(), o(&|r| r.peak_p99_m.hi95)),
-            Column::new("wilks_95_95_m".into(), o(&|r| r.wilks_95_95_m)),
-            Column::new("wilks_order".into(), g.iter().map(|r| r.wilks_order).collect::<Vec<Option<u64>>>()),
-            Column::new("effort_u2_p95".into(), f(&|r| r.effort_u2_p95)),
-            Column::new("saturated_fraction_mean".into(), f(&|r| r.saturated_fraction_mean)),
-        ],
-    )?;
-    crate::output::write_frame_atomic(path, &mut df)
-}
-
 /// `crosswind summarize`: prints the tables, replaces `DIR/summary.parquet`,
 /// writes JSON when asked.
 pub fn run(dir: &Path, by: &[BinSpec], json: Option<&Path>) -> Result<Summary, CliError> {
     let (s, _) = summarize_dir(dir, by)?;
     let text = serde_json::to_string_pretty(&s).map_err(|e| CliError::Runtime(e.into()))?;
-    write_parquet(&dir.join(SUMMARY_FILE), &s).map_err(CliError::Runtime)?;
+    write_summary(&dir.join(SUMMARY_FILE), &s.groups).map_err(CliError::Runtime)?;
     if let Some(j) = json {
         std::fs::write(j, text).with_context(|| format!("writing {}", j.display())).map_err(CliError::Runtime)?;
     }

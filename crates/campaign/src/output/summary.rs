@@ -1,29 +1,193 @@
-//! `summary.parquet`: per-law statistics computed with polars (lazy) from
-//! `trials.parquet`, plus Clopper–Pearson intervals computed here.
+//! `summary.parquet`: the one summary of a result — one row per law, and
+//! with `crosswind summarize --by` one more per (law, bin). `run`, `merge`
+//! and `summarize` all compute it with [`LawSummary::compute`] and write it
+//! with [`write_summary`], so the file has one schema whichever command wrote
+//! it, and the same bytes for the same trials.
+//!
+//! **Byte-determinism.** Every statistic is a symmetric function of the
+//! law's values — counts, maxima, order statistics of an exact sort, and
+//! means as exactly rounded sums ([`exact_mean`]) over the count — so neither
+//! the order in which polars delivers the rows, nor its thread count
+//! (`POLARS_MAX_THREADS`, the machine's cores), nor `--threads`, nor sharding
+//! can change a bit. polars only reads the columns; it reduces nothing.
+//! (Like the trials table itself, the bytes assume the same `libm`: the
+//! Clopper–Pearson bounds go through `ln` and `exp`.)
+//!
+//! **Diverged trials** (status `diverged`: a state became non-finite or |d|
+//! passed `divergence_limit_m`, and the trial was stopped) stay in every
+//! statistic. Their peak error is |d| where they were stopped — a lower bound
+//! of what they would have reached — or +∞ when the state was no longer
+//! finite; +∞ sorts above every number, so percentiles past the diverged
+//! share are +∞ and the mean is +∞, never a silently finite number. A
+//! diverged trial counts as a band violation even if it stopped before
+//! spending a step outside the band. The `diverged` column counts them.
+//!
+//! **NaN** (which no summarised metric holds for a finished trial) makes the
+//! means and percentiles of that metric NaN, as numpy's would be, rather
+//! than being skipped.
+//!
+//! Columns, in order: `law`, `trials`, `peak_mean_m`, `peak_median_m`,
+//! `peak_p95_m`, `peak_p99_m`, `peak_max_m`, `violations`, `violation_rate`,
+//! `violation_rate_lo95`, `violation_rate_hi95`, `effort_u2_mean`,
+//! `diverged`, `by`, `bin_lo`, `bin_hi` (null for a row over all trials),
+//! `peak_{median,p95,p99}_{lo95,hi95}_m` (95 % order-statistic interval, null
+//! when n is too small for one), `wilks_95_95_m`, `wilks_order` (null below
+//! 59 trials), `effort_u2_p95`, `saturated_fraction_mean`.
 
-use crate::stats::{clopper_pearson, quantile_linear};
+use crate::stats::{
+    clopper_pearson, exact_mean, has_nan, quantile_ci_ranks, quantile_linear, sorted, wilks_upper_order,
+};
 use crate::table::Table;
 use anyhow::{Result, anyhow};
 use polars::prelude::*;
+use serde::Serialize;
 use std::path::Path;
 
-/// One law's row of the summary.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+/// Confidence of every interval in the summary.
+pub const CONFIDENCE: f64 = 0.95;
+/// Coverage and confidence of the Wilks bound.
+pub const WILKS_GAMMA: f64 = 0.95;
+pub const WILKS_BETA: f64 = 0.95;
+
+/// The metric columns of `trials.parquet` a summary reads (with `law` and
+/// `status`).
+pub const SUMMARY_METRICS: [&str; 4] = ["peak_abs_error_m", "time_outside_band_s", "effort_u2", "saturated_fraction"];
+
+/// A value with its 95 % interval (None when n is too small for one).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    pub value: f64,
+    pub lo95: Option<f64>,
+    pub hi95: Option<f64>,
+}
+
+/// One row of `summary.parquet`: the statistics of one law over all its
+/// trials (`by` None) or over one `--by` bin.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LawSummary {
     pub law: String,
+    /// The binned column, None for all trials.
+    pub by: Option<String>,
+    pub bin_lo: Option<f64>,
+    pub bin_hi: Option<f64>,
     pub trials: u64,
     pub peak_mean_m: f64,
-    pub peak_median_m: f64,
-    pub peak_p95_m: f64,
-    pub peak_p99_m: f64,
+    pub peak_median_m: Estimate,
+    pub peak_p95_m: Estimate,
+    pub peak_p99_m: Estimate,
     pub peak_max_m: f64,
-    /// Trials with any time outside the band.
+    /// One-sided 95/95 Wilks upper bound of peak error: the `wilks_order`-th
+    /// largest value (None with fewer than 59 trials).
+    pub wilks_95_95_m: Option<f64>,
+    pub wilks_order: Option<u64>,
+    /// Trials with any time outside the band, or diverged.
     pub violations: u64,
-    pub violation_rate: f64,
-    pub violation_rate_lo95: f64,
-    pub violation_rate_hi95: f64,
+    /// violations / trials with its two-sided Clopper–Pearson 95 % interval.
+    pub violation_rate: Estimate,
     pub effort_u2_mean: f64,
+    pub effort_u2_p95: f64,
+    /// Mean over trials of the fraction of steps that saturated.
+    pub saturated_fraction_mean: f64,
     pub diverged: u64,
+}
+
+/// One law's values of the [`SUMMARY_METRICS`], in any row order (null read
+/// as NaN), and whether each trial diverged.
+#[derive(Debug, Clone, Copy)]
+pub struct LawValues<'a> {
+    pub peak_abs_error_m: &'a [f64],
+    pub time_outside_band_s: &'a [f64],
+    pub effort_u2: &'a [f64],
+    pub saturated_fraction: &'a [f64],
+    pub diverged: &'a [bool],
+}
+
+impl LawValues<'_> {
+    /// A band violation: any time outside the band, or a diverged trial
+    /// (which may have been stopped before its first step outside).
+    pub fn violated(&self, i: usize) -> bool {
+        self.time_outside_band_s[i] > 0.0 || self.diverged[i]
+    }
+}
+
+/// A percentile with its order-statistic interval; NaN if the data hold one.
+fn percentile(sorted_v: &[f64], p: f64) -> Estimate {
+    if has_nan(sorted_v) {
+        return Estimate { value: f64::NAN, lo95: None, hi95: None };
+    }
+    let ci = quantile_ci_ranks(sorted_v.len() as u64, p, CONFIDENCE);
+    Estimate {
+        value: quantile_linear(sorted_v, p),
+        lo95: ci.map(|r| sorted_v[r.lower_rank as usize - 1]),
+        hi95: ci.map(|r| sorted_v[r.upper_rank as usize - 1]),
+    }
+}
+
+impl LawSummary {
+    /// The statistics of `law` over the rows `idx` of `v` (every row when
+    /// None). Depends only on the multiset of those rows (see the module doc).
+    pub fn compute(law: &str, v: &LawValues, idx: Option<&[usize]>) -> Self {
+        let all: Vec<usize>;
+        let idx = match idx {
+            Some(i) => i,
+            None => {
+                all = (0..v.peak_abs_error_m.len()).collect();
+                &all
+            }
+        };
+        let n = idx.len() as u64;
+        let peak = sorted(idx.iter().map(|&i| v.peak_abs_error_m[i]));
+        let effort = sorted(idx.iter().map(|&i| v.effort_u2[i]));
+        let saturated: Vec<f64> = idx.iter().map(|&i| v.saturated_fraction[i]).collect();
+        let violations = idx.iter().filter(|&&i| v.violated(i)).count() as u64;
+        let (lo, hi) = clopper_pearson(violations, n, 1.0 - CONFIDENCE);
+        let nan_aware = |s: &[f64], x: f64| if has_nan(s) { f64::NAN } else { x };
+        let wilks_order = wilks_upper_order(n, WILKS_GAMMA, WILKS_BETA);
+        LawSummary {
+            law: law.to_string(),
+            by: None,
+            bin_lo: None,
+            bin_hi: None,
+            trials: n,
+            peak_mean_m: exact_mean(&peak),
+            peak_median_m: percentile(&peak, 0.5),
+            peak_p95_m: percentile(&peak, 0.95),
+            peak_p99_m: percentile(&peak, 0.99),
+            peak_max_m: nan_aware(&peak, peak.last().copied().unwrap_or(f64::NAN)),
+            wilks_95_95_m: wilks_order.map(|m| nan_aware(&peak, peak[peak.len() - m as usize])),
+            wilks_order,
+            violations,
+            violation_rate: Estimate {
+                value: if n == 0 { f64::NAN } else { violations as f64 / n as f64 },
+                lo95: Some(lo),
+                hi95: Some(hi),
+            },
+            effort_u2_mean: exact_mean(&effort),
+            effort_u2_p95: nan_aware(&effort, quantile_linear(&effort, 0.95)),
+            saturated_fraction_mean: exact_mean(&saturated),
+            diverged: idx.iter().filter(|&&i| v.diverged[i]).count() as u64,
+        }
+    }
+}
+
+/// One law's columns, read from a trials table.
+#[derive(Debug, Clone, Default)]
+struct LawColumns {
+    metrics: [Vec<f64>; 4],
+    diverged: Vec<bool>,
+}
+
+impl LawColumns {
+    fn values(&self) -> LawValues<'_> {
+        let [peak, outside, effort, saturated] = &self.metrics;
+        LawValues {
+            peak_abs_error_m: peak,
+            time_outside_band_s: outside,
+            effort_u2: effort,
+            saturated_fraction: saturated,
+            diverged: &self.diverged,
+        }
+    }
 }
 
 fn scan(trials_parquet: &Path) -> Result<LazyFrame> {
@@ -40,94 +204,85 @@ fn collect_streaming(lf: LazyFrame, what: &Path) -> Result<DataFrame> {
         .unwrap_single())
 }
 
-/// Computes the per-law summary of a trials table, in `law_order`.
-///
-/// Counts, means and maxima come from one streaming group-by. Percentiles
-/// are computed law by law from that law's sorted peak errors (8 bytes per
-/// trial), because polars' grouped quantile gathers every group's values at
-/// once (≈ 180 MB for a million trials of two laws, measured).
-pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawSummary>> {
-    let df = collect_streaming(
-        scan(trials_parquet)?
-            .select([col("law"), col("peak_abs_error_m"), col("time_outside_band_s"), col("effort_u2"), col("status")])
-            .group_by([col("law")])
-            .agg([
-                len().alias("trials"),
-                col("peak_abs_error_m").mean().alias("peak_mean_m"),
-                col("peak_abs_error_m").max().alias("peak_max_m"),
-                col("time_outside_band_s").gt(lit(0.0)).sum().alias("violations"),
-                col("effort_u2").mean().alias("effort_u2_mean"),
-                col("status").eq(lit("diverged")).sum().alias("diverged"),
-            ]),
-        trials_parquet,
-    )?;
-
-    let laws: Vec<String> = df.column("law")?.str()?.iter().map(|l| l.unwrap_or_default().to_string()).collect();
-    let get_f = |name: &str| -> Result<Vec<f64>> {
-        let c = df.column(name)?.cast(&DataType::Float64)?;
-        Ok(c.f64()?.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
-    };
-    let get_u = |name: &str| -> Result<Vec<u64>> {
-        let c = df.column(name)?.cast(&DataType::UInt64)?;
-        Ok(c.u64()?.iter().map(|v| v.unwrap_or(0)).collect())
-    };
-    let (trials, violations, diverged) = (get_u("trials")?, get_u("violations")?, get_u("diverged")?);
-    let (mean, max, effort) = (get_f("peak_mean_m")?, get_f("peak_max_m")?, get_f("effort_u2_mean")?);
-    let mut rows = Vec::with_capacity(laws.len());
-    for (i, law) in laws.into_iter().enumerate() {
-        let peaks = collect_streaming(
-            scan(trials_parquet)?.filter(col("law").eq(lit(law.as_str()))).select([col("peak_abs_error_m")]),
-            trials_parquet,
-        )?;
-        let mut v: Vec<f64> = peaks.column("peak_abs_error_m")?.f64()?.iter().map(|x| x.unwrap_or(f64::NAN)).collect();
-        v.sort_by(f64::total_cmp);
-        let (lo, hi) = clopper_pearson(violations[i], trials[i], 0.05);
-        rows.push(LawSummary {
-            law,
-            trials: trials[i],
-            peak_mean_m: mean[i],
-            peak_median_m: quantile_linear(&v, 0.5),
-            peak_p95_m: quantile_linear(&v, 0.95),
-            peak_p99_m: quantile_linear(&v, 0.99),
-            peak_max_m: max[i],
-            violations: violations[i],
-            violation_rate: violations[i] as f64 / trials[i].max(1) as f64,
-            violation_rate_lo95: lo,
-            violation_rate_hi95: hi,
-            effort_u2_mean: effort[i],
-            diverged: diverged[i],
-        });
+/// The summary columns of one law's rows: 33 bytes per trial, whatever the
+/// table's other columns (only these are decoded).
+fn read_law(trials_parquet: &Path, law: &str) -> Result<LawColumns> {
+    let mut select: Vec<Expr> = SUMMARY_METRICS.iter().map(|m| col(*m).cast(DataType::Float64)).collect();
+    select.push(col("status").eq(lit("diverged")).alias("diverged"));
+    let df = collect_streaming(scan(trials_parquet)?.filter(col("law").eq(lit(law))).select(select), trials_parquet)?;
+    let mut out = LawColumns::default();
+    for (k, m) in SUMMARY_METRICS.iter().enumerate() {
+        out.metrics[k] = df.column(m)?.f64()?.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
     }
-    rows.sort_by_key(|r| law_order.iter().position(|l| *l == r.law).unwrap_or(usize::MAX));
+    out.diverged = df.column("diverged")?.bool()?.iter().map(|v| v == Some(true)).collect();
+    Ok(out)
+}
+
+/// Computes the per-law summary of a trials table, in `law_order`, one law
+/// at a time (memory: one law's summary columns).
+pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawSummary>> {
+    let mut rows = Vec::with_capacity(law_order.len());
+    let mut seen = 0usize;
+    for law in law_order {
+        let cols = read_law(trials_parquet, law)?;
+        seen += cols.diverged.len();
+        rows.push(LawSummary::compute(law, &cols.values(), None));
+    }
+    let total = collect_streaming(scan(trials_parquet)?.select([len()]), trials_parquet)?;
+    let total = total.column("len")?.cast(&DataType::UInt64)?.u64()?.get(0).unwrap_or(0) as usize;
+    if total != seen {
+        return Err(anyhow!(
+            "summarising {}: {} rows belong to none of the laws {}",
+            trials_parquet.display(),
+            total.saturating_sub(seen),
+            law_order.join(", ")
+        ));
+    }
     Ok(rows)
 }
 
-/// Writes the summary rows as `summary.parquet` (atomically).
+/// Writes the summary rows as `summary.parquet` (atomically): the one
+/// writer, for `run`, `merge` and `summarize`.
 pub fn write_summary(path: &Path, rows: &[LawSummary]) -> Result<()> {
-    let f = |g: fn(&LawSummary) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
-    let u = |g: fn(&LawSummary) -> u64| rows.iter().map(g).collect::<Vec<u64>>();
+    let f = |h: &dyn Fn(&LawSummary) -> f64| rows.iter().map(h).collect::<Vec<f64>>();
+    let o = |h: &dyn Fn(&LawSummary) -> Option<f64>| rows.iter().map(h).collect::<Vec<Option<f64>>>();
+    let u = |h: &dyn Fn(&LawSummary) -> u64| rows.iter().map(h).collect::<Vec<u64>>();
     let mut df = DataFrame::new(
         rows.len(),
         vec![
             Column::new("law".into(), rows.iter().map(|r| r.law.clone()).collect::<Vec<_>>()),
-            Column::new("trials".into(), u(|r| r.trials)),
-            Column::new("peak_mean_m".into(), f(|r| r.peak_mean_m)),
-            Column::new("peak_median_m".into(), f(|r| r.peak_median_m)),
-            Column::new("peak_p95_m".into(), f(|r| r.peak_p95_m)),
-            Column::new("peak_p99_m".into(), f(|r| r.peak_p99_m)),
-            Column::new("peak_max_m".into(), f(|r| r.peak_max_m)),
-            Column::new("violations".into(), u(|r| r.violations)),
-            Column::new("violation_rate".into(), f(|r| r.violation_rate)),
-            Column::new("violation_rate_lo95".into(), f(|r| r.violation_rate_lo95)),
-            Column::new("violation_rate_hi95".into(), f(|r| r.violation_rate_hi95)),
-            Column::new("effort_u2_mean".into(), f(|r| r.effort_u2_mean)),
-            Column::new("diverged".into(), u(|r| r.diverged)),
+            Column::new("trials".into(), u(&|r| r.trials)),
+            Column::new("peak_mean_m".into(), f(&|r| r.peak_mean_m)),
+            Column::new("peak_median_m".into(), f(&|r| r.peak_median_m.value)),
+            Column::new("peak_p95_m".into(), f(&|r| r.peak_p95_m.value)),
+            Column::new("peak_p99_m".into(), f(&|r| r.peak_p99_m.value)),
+            Column::new("peak_max_m".into(), f(&|r| r.peak_max_m)),
+            Column::new("violations".into(), u(&|r| r.violations)),
+            Column::new("violation_rate".into(), f(&|r| r.violation_rate.value)),
+            Column::new("violation_rate_lo95".into(), f(&|r| r.violation_rate.lo95.unwrap_or(f64::NAN))),
+            Column::new("violation_rate_hi95".into(), f(&|r| r.violation_rate.hi95.unwrap_or(f64::NAN))),
+            Column::new("effort_u2_mean".into(), f(&|r| r.effort_u2_mean)),
+            Column::new("diverged".into(), u(&|r| r.diverged)),
+            Column::new("by".into(), rows.iter().map(|r| r.by.clone()).collect::<Vec<Option<String>>>()),
+            Column::new("bin_lo".into(), o(&|r| r.bin_lo)),
+            Column::new("bin_hi".into(), o(&|r| r.bin_hi)),
+            Column::new("peak_median_lo95_m".into(), o(&|r| r.peak_median_m.lo95)),
+            Column::new("peak_median_hi95_m".into(), o(&|r| r.peak_median_m.hi95)),
+            Column::new("peak_p95_lo95_m".into(), o(&|r| r.peak_p95_m.lo95)),
+            Column::new("peak_p95_hi95_m".into(), o(&|r| r.peak_p95_m.hi95)),
+            Column::new("peak_p99_lo95_m".into(), o(&|r| r.peak_p99_m.lo95)),
+            Column::new("peak_p99_hi95_m".into(), o(&|r| r.peak_p99_m.hi95)),
+            Column::new("wilks_95_95_m".into(), o(&|r| r.wilks_95_95_m)),
+            Column::new("wilks_order".into(), rows.iter().map(|r| r.wilks_order).collect::<Vec<Option<u64>>>()),
+            Column::new("effort_u2_p95".into(), f(&|r| r.effort_u2_p95)),
+            Column::new("saturated_fraction_mean".into(), f(&|r| r.saturated_fraction_mean)),
         ],
     )?;
     super::write_frame_atomic(path, &mut df)
 }
 
-/// The summary as an aligned text table (what `crosswind run` prints).
+/// The summary as an aligned text table (what `crosswind run` and `merge`
+/// print; `crosswind summarize` prints the same rows with their intervals).
 pub fn format_table(rows: &[LawSummary]) -> String {
     let mut t = Table::new(
         "Peak |d| (m), band violations (Clopper–Pearson 95 %), effort ∫u² dt (m²/s³)",
@@ -140,15 +295,15 @@ pub fn format_table(rows: &[LawSummary]) -> String {
             r.law.clone(),
             r.trials.to_string(),
             m(r.peak_mean_m),
-            m(r.peak_median_m),
-            m(r.peak_p95_m),
-            m(r.peak_p99_m),
+            m(r.peak_median_m.value),
+            m(r.peak_p95_m.value),
+            m(r.peak_p99_m.value),
             m(r.peak_max_m),
             format!(
                 "{:.2} % [{:.2}, {:.2}]",
-                100.0 * r.violation_rate,
-                100.0 * r.violation_rate_lo95,
-                100.0 * r.violation_rate_hi95
+                100.0 * r.violation_rate.value,
+                100.0 * r.violation_rate.lo95.unwrap_or(f64::NAN),
+                100.0 * r.violation_rate.hi95.unwrap_or(f64::NAN)
             ),
             format!("{:.1}", r.effort_u2_mean),
             r.diverged.to_string(),
