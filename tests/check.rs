@@ -128,8 +128,17 @@ fn malformed_thresholds_exit_2_naming_the_key() {
     assert!(stderr(&o).contains("/nonexistent/t.toml: cannot read"));
 }
 
-/// The gate lines of a `check` run: (passed, value, lower limit, upper limit, trials).
-fn gate_lines(text: &str) -> Vec<(bool, String, Option<f64>, Option<f64>, u64)> {
+/// One PASS/FAIL line of a `check` run, parsed.
+#[derive(Debug)]
+struct GateLine {
+    pass: bool,
+    value: String,
+    lo: Option<f64>,
+    hi: Option<f64>,
+    trials: u64,
+}
+
+fn gate_lines(text: &str) -> Vec<GateLine> {
     text.lines()
         .filter(|l| l.starts_with("PASS") || l.starts_with("FAIL"))
         .map(|l| {
@@ -150,7 +159,7 @@ fn gate_lines(text: &str) -> Vec<(bool, String, Option<f64>, Option<f64>, u64)> 
             };
             let trials =
                 l.rsplit("  [").next().and_then(|r| r.split(' ').next()).and_then(|n| n.parse().ok()).unwrap_or(0);
-            (l.starts_with("PASS"), value, lo, hi, trials)
+            GateLine { pass: l.starts_with("PASS"), value, lo, hi, trials }
         })
         .collect()
 }
@@ -290,9 +299,14 @@ fn every_statistic_limit_and_filter_on_a_known_table() {
     assert_eq!(lines.len(), cases.len() + 1, "{text}");
     let raw: Vec<&str> = text.lines().filter(|l| l.starts_with("PASS") || l.starts_with("FAIL")).collect();
     for (k, ((body, pass, value, trials), got)) in cases.iter().zip(&lines).enumerate() {
-        assert_eq!((got.0, got.1.as_str(), got.4), (*pass, *value, *trials), "gate {k}:\n{body}\n{}", raw[k]);
+        assert_eq!(
+            (got.pass, got.value.as_str(), got.trials),
+            (*pass, *value, *trials),
+            "gate {k}:\n{body}\n{}",
+            raw[k]
+        );
     }
-    assert!(lines[cases.len()].0, "{}", raw[cases.len()]);
+    assert!(lines[cases.len()].pass, "{}", raw[cases.len()]);
     let refused = raw.iter().find(|l| l.contains("= n/a")).unwrap();
     assert!(refused.contains("50 of 100 trials have no value (null or NaN) of first_exit_s"), "{refused}");
     let failed = cases.iter().filter(|c| !c.1).count();
@@ -331,7 +345,7 @@ fn shipped_ci_smoke_gates_pass_and_are_two_sided() {
     assert_eq!(o.status.code(), Some(0), "{text}{}", stderr(&o));
     let lines = gate_lines(&text);
     assert!(lines.len() >= 12, "{text}");
-    for (pass, value, lo, hi, trials) in &lines {
+    for GateLine { pass, value, lo, hi, trials } in &lines {
         assert!(*pass && *trials == 300, "{text}");
         let (Some(lo), Some(hi)) = (lo, hi) else { panic!("a one-sided gate:\n{text}") };
         let v: f64 = value.parse().unwrap();
@@ -369,7 +383,7 @@ fn smoke_runs_that_lost_wind_or_saturation_fail_the_lower_gates() {
         assert_eq!(o.status.code(), Some(1), "{name}:\n{out}{}", stderr(&o));
         let below: Vec<_> = gate_lines(&out)
             .into_iter()
-            .filter(|(pass, value, lo, ..)| !pass && lo.is_some_and(|lo| value.parse::<f64>().unwrap() < lo))
+            .filter(|g| !g.pass && g.lo.is_some_and(|lo| g.value.parse::<f64>().unwrap() < lo))
             .collect();
         assert!(!below.is_empty(), "{name}: no gate failed on its lower side:\n{out}");
     }

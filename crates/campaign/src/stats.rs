@@ -330,24 +330,32 @@ pub fn quantile_ci_ranks(n: u64, p: f64, conf: f64) -> Option<RankInterval> {
     let mut best: Option<(u64, f64, RankInterval)> = None;
     // For each lower rank, the smallest upper rank that reaches `conf`
     // (coverage grows with u); the search window is a few standard
-    // deviations around n·p, clamped to [1, n].
+    // deviations around n·p, clamped to [1, n]. As l grows, cdf(l − 1)
+    // grows, so that smallest u never decreases: one forward scan of u
+    // serves every l (O(window) CDF evaluations, not O(window · log n)).
     let sd = (n as f64 * p * (1.0 - p)).sqrt();
     let span = (6.0 * sd + 10.0).ceil() as i64;
     let lo_min = ((centre.floor() as i64) - span).max(1);
     let lo_max = ((centre.ceil() as i64) + 1).min(n as i64);
+    let top = cdf(n as i64 - 1);
+    let mut u = lo_min + 1;
+    let mut cdf_u = cdf(u - 1);
     for l in lo_min..=lo_max {
         let base = cdf(l - 1);
-        // Smallest u ≥ l + 1 with cdf(u − 1) − base ≥ conf, by bisection.
-        if cdf(n as i64 - 1) - base < conf {
-            continue;
+        // No u ≤ n reaches `conf` from here on (base only grows).
+        if top - base < conf {
+            break;
         }
-        let (mut a, mut b) = (l + 1, n as i64);
-        while a < b {
-            let m = (a + b) / 2;
-            if cdf(m - 1) - base >= conf { b = m } else { a = m + 1 }
+        if u < l + 1 {
+            u = l + 1;
+            cdf_u = cdf(u - 1);
         }
-        let u = a;
-        let cov = cdf(u - 1) - base;
+        // Ends at u = n at the latest, where cdf_u = top.
+        while cdf_u - base < conf && u < n as i64 {
+            u += 1;
+            cdf_u = cdf(u - 1);
+        }
+        let cov = cdf_u - base;
         let width = (u - l) as u64;
         let off = ((l + u) as f64 / 2.0 - centre).abs();
         let cand = RankInterval { lower_rank: l as u64, upper_rank: u as u64, coverage: cov };
@@ -503,7 +511,7 @@ mod tests {
     /// independently of this crate with
     /// `python -c "from scipy.stats import binomtest; ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method='exact'); print(repr(ci.low), repr(ci.high))"`
     /// (in a throwaway venv: `python3 -m venv /tmp/sp && /tmp/sp/bin/pip install scipy`).
-    pub(crate) const SCIPY_CLOPPER_PEARSON: [(u64, u64, f64, f64); 12] = [
+    const SCIPY_CLOPPER_PEARSON: [(u64, u64, f64, f64); 12] = [
         (11, 100, 0.056207020285487484, 0.1883011321964426),
         (27, 300, 0.06014952983765171, 0.1282425087732983),
         (0, 59, 0.0, 0.060608900950339835),
@@ -542,13 +550,16 @@ mod tests {
         assert_eq!(binom_cdf(10, 10, 0.5), 1.0);
     }
 
+    /// (n, p, the ranks (l, u) and their coverage; None when no interval reaches 95 %).
+    type RankCase = (u64, f64, Option<(u64, u64, f64)>);
+
     /// The shortest distribution-free rank interval for the p-quantile,
     /// found by brute force over every pair of ranks with SciPy 1.17.1's
     /// exact binomial CDF: for each l, the smallest u with
     /// `binom.cdf(u-1, n, p) - binom.cdf(l-1, n, p) >= 0.95`; the narrowest
     /// pair wins, ties to the midpoint nearest n·p, then the lower ranks
     /// (script in the test below's doc).
-    pub(crate) const SCIPY_RANK_INTERVALS: [(u64, f64, Option<(u64, u64, f64)>); 10] = [
+    const SCIPY_RANK_INTERVALS: [RankCase; 10] = [
         (59, 0.5, Some((21, 37, 0.9571091501600545))),
         (100, 0.5, Some((40, 60, 0.9539559330706572))),
         (100, 0.9, Some((84, 96, 0.955690107191223))),
@@ -634,7 +645,7 @@ mod tests {
 
     /// `scipy.stats.binomtest(b, b + c, 0.5).pvalue` (SciPy 1.17.1), the
     /// exact McNemar test on the discordant counts b and c.
-    pub(crate) const SCIPY_MCNEMAR: [(u64, u64, f64); 7] = [
+    const SCIPY_MCNEMAR: [(u64, u64, f64); 7] = [
         (0, 6, 0.03125),
         (2, 10, 0.03857421875),
         (3, 3, 1.0),

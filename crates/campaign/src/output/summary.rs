@@ -38,9 +38,11 @@ use crate::stats::{
     clopper_pearson, exact_mean, has_nan, quantile_ci_ranks, quantile_linear, sorted, wilks_upper_order,
 };
 use crate::table::Table;
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, anyhow};
+use polars::io::parquet::read::ParallelStrategy;
 use polars::prelude::*;
 use serde::Serialize;
+use std::fs::File;
 use std::path::Path;
 
 /// Confidence of every interval in the summary.
@@ -127,19 +129,25 @@ impl LawSummary {
     /// The statistics of `law` over the rows `idx` of `v` (every row when
     /// None). Depends only on the multiset of those rows (see the module doc).
     pub fn compute(law: &str, v: &LawValues, idx: Option<&[usize]>) -> Self {
-        let all: Vec<usize>;
-        let idx = match idx {
-            Some(i) => i,
-            None => {
-                all = (0..v.peak_abs_error_m.len()).collect();
-                &all
+        // The rows' values of one column: borrowed when all rows are wanted.
+        let pick = |column: &'_ [f64]| -> Vec<f64> {
+            match idx {
+                Some(i) => i.iter().map(|&k| column[k]).collect(),
+                None => column.to_vec(),
             }
         };
-        let n = idx.len() as u64;
-        let peak = sorted(idx.iter().map(|&i| v.peak_abs_error_m[i]));
-        let effort = sorted(idx.iter().map(|&i| v.effort_u2[i]));
-        let saturated: Vec<f64> = idx.iter().map(|&i| v.saturated_fraction[i]).collect();
-        let violations = idx.iter().filter(|&&i| v.violated(i)).count() as u64;
+        let count = |keep: &dyn Fn(usize) -> bool| match idx {
+            Some(i) => i.iter().filter(|&&k| keep(k)).count() as u64,
+            None => (0..v.diverged.len()).filter(|&k| keep(k)).count() as u64,
+        };
+        let n = idx.map_or(v.diverged.len(), <[usize]>::len) as u64;
+        let peak = sorted(pick(v.peak_abs_error_m));
+        let effort = sorted(pick(v.effort_u2));
+        let saturated_fraction_mean = match idx {
+            Some(_) => exact_mean(&pick(v.saturated_fraction)),
+            None => exact_mean(v.saturated_fraction),
+        };
+        let violations = count(&|k| v.violated(k));
         let (lo, hi) = clopper_pearson(violations, n, 1.0 - CONFIDENCE);
         let nan_aware = |s: &[f64], x: f64| if has_nan(s) { f64::NAN } else { x };
         let wilks_order = wilks_upper_order(n, WILKS_GAMMA, WILKS_BETA);
@@ -164,8 +172,8 @@ impl LawSummary {
             },
             effort_u2_mean: exact_mean(&effort),
             effort_u2_p95: nan_aware(&effort, quantile_linear(&effort, 0.95)),
-            saturated_fraction_mean: exact_mean(&saturated),
-            diverged: idx.iter().filter(|&&i| v.diverged[i]).count() as u64,
+            saturated_fraction_mean,
+            diverged: count(&|k| v.diverged[k]),
         }
     }
 }
@@ -190,51 +198,61 @@ impl LawColumns {
     }
 }
 
-fn scan(trials_parquet: &Path) -> Result<LazyFrame> {
-    LazyFrame::scan_parquet(PlRefPath::new(trials_parquet.to_string_lossy().as_ref()), ScanArgsParquet::default())
-        .map_err(|e| anyhow!("reading {}: {e}", trials_parquet.display()))
-}
-
-/// Runs a query on polars' streaming engine, which reads the file in morsels.
-fn collect_streaming(lf: LazyFrame, what: &Path) -> Result<DataFrame> {
-    Ok(lf
-        .collect_with_engine(Engine::Streaming)
-        .map_err(|e| anyhow!("summarising {}: {e}", what.display()))?
-        // A query without sinks has exactly one result.
-        .unwrap_single())
-}
-
-/// The summary columns of one law's rows: 33 bytes per trial, whatever the
-/// table's other columns (only these are decoded).
-fn read_law(trials_parquet: &Path, law: &str) -> Result<LawColumns> {
-    let mut select: Vec<Expr> = SUMMARY_METRICS.iter().map(|m| col(*m).cast(DataType::Float64)).collect();
-    select.push(col("status").eq(lit("diverged")).alias("diverged"));
-    let df = collect_streaming(scan(trials_parquet)?.filter(col("law").eq(lit(law))).select(select), trials_parquet)?;
+/// The summary columns of one law's rows: 33 bytes per trial, read one row
+/// group at a time (only `law`, the [`SUMMARY_METRICS`] and `status` are
+/// decoded), so memory is one law's columns and one row group, whatever the
+/// number of laws or of other columns.
+fn read_law(trials_parquet: &Path, meta: &FileMetadataRef, law: &str, expected_rows: usize) -> Result<LawColumns> {
+    let what = || format!("reading {}", trials_parquet.display());
+    let mut wanted: Vec<String> = vec!["law".into(), "status".into()];
+    wanted.extend(SUMMARY_METRICS.map(String::from));
     let mut out = LawColumns::default();
-    for (k, m) in SUMMARY_METRICS.iter().enumerate() {
-        out.metrics[k] = df.column(m)?.f64()?.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+    for m in &mut out.metrics {
+        m.reserve_exact(expected_rows);
     }
-    out.diverged = df.column("diverged")?.bool()?.iter().map(|v| v == Some(true)).collect();
+    out.diverged.reserve_exact(expected_rows);
+    let mut offset = 0usize;
+    for group in &meta.row_groups {
+        let rows = group.num_rows();
+        let mut reader = ParquetReader::new(File::open(trials_parquet).with_context(what)?)
+            .with_columns(Some(wanted.clone()))
+            .with_slice(Some((offset, rows)))
+            .read_parallel(ParallelStrategy::Auto);
+        reader.set_metadata(meta.clone());
+        let df = reader.finish().map_err(|e| anyhow!("{}: {e}", what()))?;
+        offset += rows;
+        let keep: Vec<bool> = df.column("law")?.str()?.iter().map(|l| l == Some(law)).collect();
+        for (k, m) in SUMMARY_METRICS.iter().enumerate() {
+            let c = df.column(m)?.cast(&DataType::Float64)?;
+            let values = c.f64()?.iter().zip(&keep).filter(|(_, k)| **k).map(|(v, _)| v.unwrap_or(f64::NAN));
+            out.metrics[k].extend(values);
+        }
+        let status = df.column("status")?.str()?.iter().zip(&keep).filter(|(_, k)| **k);
+        out.diverged.extend(status.map(|(s, _)| s == Some("diverged")));
+    }
     Ok(out)
 }
 
 /// Computes the per-law summary of a trials table, in `law_order`, one law
 /// at a time (memory: one law's summary columns).
 pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawSummary>> {
+    let file = File::open(trials_parquet).with_context(|| format!("opening {}", trials_parquet.display()))?;
+    let meta = ParquetReader::new(file)
+        .get_metadata()
+        .map_err(|e| anyhow!("reading {}: {e}", trials_parquet.display()))?
+        .clone();
     let mut rows = Vec::with_capacity(law_order.len());
     let mut seen = 0usize;
     for law in law_order {
-        let cols = read_law(trials_parquet, law)?;
+        let cols = read_law(trials_parquet, &meta, law, meta.num_rows / law_order.len())?;
         seen += cols.diverged.len();
         rows.push(LawSummary::compute(law, &cols.values(), None));
     }
-    let total = collect_streaming(scan(trials_parquet)?.select([len()]), trials_parquet)?;
-    let total = total.column("len")?.cast(&DataType::UInt64)?.u64()?.get(0).unwrap_or(0) as usize;
-    if total != seen {
+    if meta.num_rows != seen {
         return Err(anyhow!(
             "summarising {}: {} rows belong to none of the laws {}",
             trials_parquet.display(),
-            total.saturating_sub(seen),
+            meta.num_rows.saturating_sub(seen),
             law_order.join(", ")
         ));
     }
