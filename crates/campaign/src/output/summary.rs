@@ -329,3 +329,51 @@ pub fn format_table(rows: &[LawSummary]) -> String {
     }
     t.plain()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn values<'a>(peak: &'a [f64], outside: &'a [f64], effort: &'a [f64], diverged: &'a [bool]) -> LawValues<'a> {
+        LawValues {
+            peak_abs_error_m: peak,
+            time_outside_band_s: outside,
+            effort_u2: effort,
+            saturated_fraction: effort,
+            diverged,
+        }
+    }
+
+    #[test]
+    fn a_row_depends_only_on_the_multiset_of_its_trials() {
+        let peak: Vec<f64> = (0..97).map(|i| ((i * 31) % 97) as f64 * 0.1 + 1e-3 * (i as f64).sin()).collect();
+        let outside: Vec<f64> = (0..97).map(|i| if i % 7 == 0 { 0.5 } else { 0.0 }).collect();
+        let effort: Vec<f64> = (0..97).map(|i| 1e6 * (i as f64).cos().powi(2) + 1e-9 * i as f64).collect();
+        let diverged: Vec<bool> = (0..97).map(|i| i == 40).collect();
+        let all = LawSummary::compute("x", &values(&peak, &outside, &effort, &diverged), None);
+        // The same trials in reverse order, picked by index: identical bits.
+        let reversed: Vec<usize> = (0..97).rev().collect();
+        let picked = LawSummary::compute("x", &values(&peak, &outside, &effort, &diverged), Some(&reversed));
+        assert_eq!(format!("{all:?}"), format!("{picked:?}"));
+        // 14 trials outside the band, and trial 40 diverged without leaving it.
+        assert_eq!((all.violations, all.diverged, all.trials), (15, 1, 97));
+    }
+
+    #[test]
+    fn infinite_and_nan_values_are_not_hidden() {
+        let peak = [1.0, 2.0, 3.0, f64::INFINITY];
+        let effort = [1.0, f64::NAN, 3.0, 4.0];
+        let s = LawSummary::compute("x", &values(&peak, &[0.0; 4], &effort, &[false, false, false, true]), None);
+        // +∞ (a non-finite diverged trial) is the largest value, not a NaN.
+        assert_eq!((s.peak_max_m, s.peak_mean_m, s.peak_p99_m.value), (f64::INFINITY, f64::INFINITY, f64::INFINITY));
+        assert_eq!(s.peak_median_m.value, 2.5);
+        // A NaN makes its metric's mean and percentile NaN, as in numpy.
+        assert!(s.effort_u2_mean.is_nan() && s.effort_u2_p95.is_nan() && s.saturated_fraction_mean.is_nan());
+        assert_eq!(s.violations, 1, "the diverged trial");
+        // An empty group: no statistics, and an honest [0, 1] interval.
+        let e = LawSummary::compute("x", &values(&peak, &[0.0; 4], &effort, &[false; 4]), Some(&[]));
+        assert_eq!(e.trials, 0);
+        assert!(e.peak_mean_m.is_nan() && e.peak_max_m.is_nan() && e.violation_rate.value.is_nan());
+        assert_eq!((e.violation_rate.lo95, e.violation_rate.hi95), (Some(0.0), Some(1.0)));
+    }
+}
