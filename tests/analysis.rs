@@ -503,6 +503,7 @@ fn summary_of_a_constructed_table_matches_independent_values() {
     assert_eq!(group("a")["diverged"], 2);
     assert_eq!(group("b")["diverged"], 0);
     assert_eq!(col("peak_max_m", 0), Some(f64::INFINITY));
+    assert!(group("a")["peak_max_m"].is_null(), "serde_json writes +inf as null");
     assert_eq!(col("peak_mean_m", 0), Some(f64::INFINITY));
     assert!(text.contains("a: 2 of 300 trials diverged"), "{text}");
     // The order statistics of "a" below its two +∞ values stay finite.

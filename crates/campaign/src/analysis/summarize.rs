@@ -343,7 +343,9 @@ pub fn format_tables(s: &Summary) -> String {
 }
 
 /// `crosswind summarize`: prints the tables, replaces `DIR/summary.parquet`,
-/// writes JSON when asked.
+/// writes JSON when asked. JSON has no infinity or NaN, so serde_json writes
+/// them as `null` (e.g. the +∞ maximum of a law with a non-finite diverged
+/// trial); `summary.parquet` keeps them.
 pub fn run(dir: &Path, by: &[BinSpec], json: Option<&Path>) -> Result<Summary, CliError> {
     let (s, _) = summarize_dir(dir, by)?;
     let text = serde_json::to_string_pretty(&s).map_err(|e| CliError::Runtime(e.into()))?;
