@@ -244,7 +244,7 @@ pub fn summarize(trials_parquet: &Path, law_order: &[String]) -> Result<Vec<LawS
     let mut rows = Vec::with_capacity(law_order.len());
     let mut seen = 0usize;
     for law in law_order {
-        let cols = read_law(trials_parquet, &meta, law, meta.num_rows / law_order.len())?;
+        let cols = read_law(trials_parquet, &meta, law, meta.num_rows / law_order.len().max(1))?;
         seen += cols.diverged.len();
         rows.push(LawSummary::compute(law, &cols.values(), None));
     }
