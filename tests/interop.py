@@ -66,6 +66,7 @@ if list(zip(trial, law)) != expected:
     sys.exit("FAIL rows are not in (trial, law) order")
 peak = t.column("peak_abs_error_m").to_pylist()
 outside = t.column("time_outside_band_s").to_pylist()
+status = t.column("status").to_pylist()
 by_law = {l: [i for i, x in enumerate(law) if x == l] for l in laws}
 checked.append(f"pyarrow {pa.__version__}: {t.num_rows} rows, {len(t.schema)} columns, footer metadata")
 
@@ -79,7 +80,8 @@ for r in s:
         sys.exit(f"FAIL {r['law']} trials {r['trials']} != {len(rows)}")
     close(r["peak_mean_m"], sum(peak[i] for i in rows) / len(rows), f"{r['law']} peak_mean_m", 1e-9)
     close(r["peak_max_m"], max(peak[i] for i in rows), f"{r['law']} peak_max_m")
-    violations = sum(1 for i in rows if outside[i] > 0)
+    # A violation: time outside the band, or a diverged trial (README).
+    violations = sum(1 for i in rows if outside[i] > 0 or status[i] == "diverged")
     if r["violations"] != violations:
         sys.exit(f"FAIL {r['law']} violations {r['violations']} != {violations}")
 checked.append("summary.parquet: trials, mean, max and violations per law equal the trials table")
@@ -118,7 +120,7 @@ duckdb = optional("duckdb")
 if duckdb is not None:
     con = duckdb.connect()
     rows = con.execute(
-        f"SELECT law, count(*), avg(peak_abs_error_m), avg((time_outside_band_s > 0)::INT) "
+        f"SELECT law, count(*), avg(peak_abs_error_m), avg((time_outside_band_s > 0 OR status = 'diverged')::INT) "
         f"FROM '{trials_file}' GROUP BY law"
     ).fetchall()
     got = {r[0]: r[1:] for r in rows}
