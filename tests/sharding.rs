@@ -124,6 +124,48 @@ fn merge_refuses_missing_foreign_and_truncated_shards() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
+/// `merge` also refuses a shard whose bytes changed (same length) and shards
+/// of two different splits of the trials (a shard outside the count, a
+/// shard of another count in place of one), and writes nothing.
+#[test]
+fn merge_refuses_corrupted_shards_and_mixed_shard_counts() {
+    let tmp = TempDir::new("mergebad2");
+    let file = write_campaign(tmp.path(), &campaign(200));
+    let out = tmp.path().join("out");
+    let dir = out.to_str().unwrap();
+    run_shards(&file, &out, 2);
+    let merge_refused = |expect: &[&str]| {
+        let o = crosswind(&["merge", dir]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        for e in expect {
+            assert!(stderr(&o).contains(e), "lacks {e:?}: {}", stderr(&o));
+        }
+        assert!(!out.join("trials.parquet").exists() && !out.join("summary.parquet").exists());
+    };
+    // One byte flipped in the middle of shard 0: same length, other bytes.
+    let part = out.join("shard=0/part.parquet");
+    let good = bytes(&part);
+    let mut b = good.clone();
+    let mid = b.len() / 2;
+    b[mid] ^= 0x01;
+    std::fs::write(&part, &b).unwrap();
+    merge_refused(&["shard 0 of 2", "checksum"]);
+    std::fs::write(&part, &good).unwrap();
+    // A shard of a three-way split beside the two-way one.
+    run_ok(&file, &out, &["--shard", "2/3"]);
+    merge_refused(&["shard 2 is outside the shard count 2"]);
+    std::fs::remove_dir_all(out.join("shard=2")).unwrap();
+    // Shard 1 of three in the place of shard 1 of two.
+    std::fs::remove_dir_all(out.join("shard=1")).unwrap();
+    run_ok(&file, &out, &["--shard", "1/3"]);
+    merge_refused(&["shard 1 of 2", "covers trials [66, 133], expected [100, 200]"]);
+    // Put right, the merge goes through.
+    std::fs::remove_dir_all(out.join("shard=1")).unwrap();
+    run_ok(&file, &out, &["--shard", "1/2"]);
+    let o = crosswind(&["merge", dir]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 #[test]
 fn rewriting_a_shard_removes_the_merged_table() {
     let tmp = TempDir::new("restale");

@@ -7,12 +7,14 @@
 pub mod analysis;
 pub mod cli;
 pub mod error;
+pub mod fsio;
 pub mod law_catalog;
 pub mod laws;
+pub mod lock;
 pub mod output;
 pub mod paper_cmd;
-pub mod parts;
 pub mod plot;
+pub mod result_dir;
 pub mod runner;
 pub mod sampling;
 pub mod shard;

@@ -1,35 +1,63 @@
 //! The campaign runner: trials in parallel (rayon), rows streamed in order to
 //! Parquet parts, the result directory renamed into place only when complete.
 //!
-//! Trials are processed in *waves* of [`WAVE_TRIALS`] consecutive indices.
-//! Within a wave rayon runs groups of trials on any thread in any order, and
-//! the indexed `collect` restores trial order; a writer thread turns each
-//! finished wave into a part file (see [`crate::parts`]) while the next wave
-//! computes. Memory is bounded by two waves, whatever the trial count, and
-//! the bytes written do not depend on the thread count.
+//! Trials are processed in *waves* of [`WAVE_TRIALS`] consecutive indices,
+//! produced one at a time (never a list of every wave: a campaign may have
+//! 2⁶³ trials). Within a wave rayon runs groups of trials on any thread in
+//! any order, and the indexed `collect` restores trial order; a writer
+//! thread turns each finished wave into a part file (see
+//! [`crate::output::parts`]) while the next wave computes. Memory is bounded
+//! by two waves, whatever the trial count, and the bytes written do not
+//! depend on the thread count.
 //!
-//! A single-process run works in `.NAME.partial/` beside the result and, when
-//! every wave is done, merges the parts into `trials.parquet` and renames the
-//! folder into place. Interrupted (Ctrl-C, SIGTERM, a kill), it keeps every
-//! finished wave; `--resume` verifies them and runs only the rest. A shard
-//! run (`--shard K/N`) does the same for its trial block and finishes as
-//! `DIR/shard=K/part.parquet` with its manifest; `crosswind merge` joins them.
+//! A single-process run works in `.NAME.partial/` beside the result (the
+//! layout is in [`crate::result_dir`]), holding `.NAME.lock` so that no
+//! other process works there. When every wave is done it assembles the
+//! result in `.NAME.partial/result/` — merged `trials.parquet`, summary,
+//! campaign — renames that folder into place, and only then removes the
+//! waves: at every instant either the waves or the finished result exist.
+//! Interrupted (Ctrl-C, SIGTERM: checked before every group of trials, so
+//! a run stops within a group's time; a wave in flight is not written, a
+//! kill loses at most that wave), it keeps every finished wave; `--resume`
+//! verifies them and runs only the rest. A shard run (`--shard K/N`) does
+//! the same for its trial block and finishes as `DIR/shard=K/part.parquet`
+//! with its manifest; `crosswind merge` joins them.
+//!
+//! A trial that panics stops the run with an error naming the trial; the
+//! partial folder keeps its finished waves but its `_run.json` is marked
+//! `failed`, and `--resume` refuses it (it would meet the same panic): a
+//! crash never leaves a partial run that silently resumes.
 
 use crate::error::{CliError, InputError};
+use crate::fsio;
+use crate::lock::Mode;
+use crate::output::parts::{PartProblem, PartSource, WAVE_TRIALS, finish_part, verify_part, write_merged};
 use crate::output::summary::{self, LawSummary};
 use crate::output::trials::TableBuilder;
-use crate::parts::{self, PartSource, WAVE_TRIALS, campaign_hash, finish_part, verify_part, write_merged};
+use crate::result_dir::{
+    self, Claim, PARTS_DIR, RunInfo, STAGE_DIR, lock_result, lock_shard, partial_dir, replace_dir, wave_part_path,
+};
 use crate::shard::ShardSpec;
 use crate::spec::Campaign;
-use crate::trial::{LANES, TrialResult, run_trial_group};
+use crate::trial::{LANES, TrialResult, run_trial, run_trial_group};
 use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use std::collections::BTreeSet;
 use std::ops::Range;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::sync_channel;
 use std::time::Instant;
+
+// The result directory's names and `merge` now live in `result_dir`; these
+// re-exports keep the callers that still name them here working.
+pub use crate::result_dir::{
+    CAMPAIGN_FILE, MergeReport, RUN_FILE, SHARD_PART_FILE, SHARDED_CAMPAIGN_FILE, SUMMARY_FILE, TRIALS_FILE,
+    VerifiedShards, merge, verify_shards,
+};
 
 /// How to run.
 #[derive(Debug, Clone, Default)]
@@ -70,20 +98,14 @@ impl RunReport {
     }
 }
 
-pub const TRIALS_FILE: &str = "trials.parquet";
-pub const SUMMARY_FILE: &str = "summary.parquet";
-pub const CAMPAIGN_FILE: &str = "campaign.toml";
-/// The campaign of a sharded result, at its root.
-pub const SHARDED_CAMPAIGN_FILE: &str = "_campaign.toml";
-/// Effective trial count and hash of a sharded result or a partial run.
-pub const RUN_FILE: &str = "_run.json";
-pub const SHARD_PART_FILE: &str = "part.parquet";
-
-/// Set by the Ctrl-C / SIGTERM handler; checked between waves.
+/// Set by the Ctrl-C / SIGTERM handler; checked before every group of trials.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Installs the handler that turns Ctrl-C and SIGTERM into a clean stop
-/// after the wave in flight. Call once, from the binary.
+/// (the wave in flight is dropped, the finished ones kept). A second signal
+/// exits at once with status 130: the finished waves are durable files with
+/// manifests, so even that leaves a resumable partial run. Call once, from
+/// the binary.
 pub fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, Ordering::SeqCst) {
@@ -93,14 +115,53 @@ pub fn install_interrupt_handler() {
     });
 }
 
+fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
+}
+
 fn io(e: impl Into<anyhow::Error>) -> CliError {
     CliError::Runtime(e.into())
 }
 
-#[derive(serde::Serialize, serde::Deserialize, PartialEq, Eq, Debug)]
-struct RunInfo {
-    campaign_hash: String,
-    trials: u64,
+/// Faults injected by the end-to-end tests through `CROSSWIND_FAULT`, at
+/// the points where a crash is hardest to survive: `abort-after-merge` (the
+/// result is assembled, not yet renamed into place), `abort-after-install`
+/// (renamed, the waves not yet removed), `panic-trial=N` (trial N panics).
+/// Unset, it costs one environment look-up per run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Fault {
+    AbortAfterMerge,
+    AbortAfterInstall,
+    PanicTrial(u64),
+}
+
+fn fault() -> Option<&'static Fault> {
+    static FAULT: OnceLock<Option<Fault>> = OnceLock::new();
+    FAULT
+        .get_or_init(|| {
+            let v = std::env::var("CROSSWIND_FAULT").ok()?;
+            match v.as_str() {
+                "abort-after-merge" => Some(Fault::AbortAfterMerge),
+                "abort-after-install" => Some(Fault::AbortAfterInstall),
+                _ => v.strip_prefix("panic-trial=").and_then(|n| n.parse().ok()).map(Fault::PanicTrial),
+            }
+        })
+        .as_ref()
+}
+
+fn abort_if(point: Fault) {
+    if fault() == Some(&point) {
+        eprintln!("crosswind: CROSSWIND_FAULT: aborting at {point:?}");
+        std::process::abort();
+    }
+}
+
+fn panic_if_faulty(trials: Range<u64>) {
+    if let Some(Fault::PanicTrial(t)) = fault()
+        && trials.contains(t)
+    {
+        panic!("CROSSWIND_FAULT: trial {t} panics");
+    }
 }
 
 /// Runs a campaign (or one shard of it) into its result directory.
@@ -116,30 +177,48 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<RunReport, CliError
 }
 
 fn run_whole(campaign: &Campaign, opts: &RunOptions, out_dir: PathBuf) -> Result<RunReport, CliError> {
-    if out_dir.exists() && !opts.force {
-        let hint = if opts.resume { "it is already complete (nothing to resume); " } else { "" };
-        return Err(InputError::Argument(format!(
-            "{}: a result already exists; {hint}pass --force to replace it, or --out DIR to write elsewhere",
-            out_dir.display()
-        ))
-        .into());
-    }
+    let exists = || -> Result<(), CliError> {
+        if out_dir.exists() && !opts.force {
+            let hint = if opts.resume { "it is already complete (nothing to resume); " } else { "" };
+            return Err(InputError::Argument(format!(
+                "{}: a result already exists; {hint}pass --force to replace it, or --out DIR to write elsewhere",
+                out_dir.display()
+            ))
+            .into());
+        }
+        Ok(())
+    };
+    // Before the lock too, so that this refusal writes nothing.
+    exists()?;
+    // Held until the process exits (the OS releases it, however it exits).
+    let _lock = lock_result(&out_dir, Mode::Exclusive)?;
+    exists()?;
     let partial = partial_dir(&out_dir, None)?;
     let start = Instant::now();
-    let (rows, threads, resumed) = run_range(campaign, opts, &partial, 0..campaign.trials, None)?;
+    prepare_partial(campaign, opts, &partial)?;
+    let range = 0..campaign.trials;
+    let waves = run_waves(campaign, opts, &partial, range.clone(), None)?;
+
+    // Assemble the finished result beside the waves, then rename it into place.
+    let stage = fresh_stage(&partial)?;
+    let rows =
+        write_merged(campaign, &wave_sources(&partial, range.clone()), range, &stage.join(TRIALS_FILE)).map_err(io)?;
     let law_order: Vec<String> = campaign.laws.iter().map(|l| l.label.clone()).collect();
-    let summary = summary::summarize(&partial.join(TRIALS_FILE), &law_order).map_err(io)?;
-    summary::write_summary(&partial.join(SUMMARY_FILE), &summary).map_err(io)?;
-    let _ = std::fs::remove_file(partial.join(RUN_FILE));
-    replace_dir(&partial, &out_dir).map_err(io)?;
+    let summary = summary::summarize(&stage.join(TRIALS_FILE), &law_order).map_err(io)?;
+    summary::write_summary(&stage.join(SUMMARY_FILE), &summary).map_err(io)?;
+    fsio::write_atomic(&stage.join(CAMPAIGN_FILE), campaign.source_text.as_bytes()).map_err(io)?;
+    abort_if(Fault::AbortAfterMerge);
+    replace_dir(&stage, &out_dir).map_err(io)?;
+    abort_if(Fault::AbortAfterInstall);
+    discard_partial(&partial)?;
     Ok(RunReport {
         out_dir,
         trials: campaign.trials,
-        resumed_trials: resumed,
+        resumed_trials: waves.resumed,
         laws: campaign.laws.len(),
         rows,
         wall_s: start.elapsed().as_secs_f64(),
-        threads,
+        threads: waves.threads,
         summary,
     })
 }
@@ -151,25 +230,19 @@ fn run_shard(
     shard: ShardSpec,
 ) -> Result<RunReport, CliError> {
     std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display())).map_err(io)?;
-    // The campaign of a sharded result is fixed by the first shard that starts.
-    let info = RunInfo { campaign_hash: campaign_hash(campaign), trials: campaign.trials };
-    let info_path = out_dir.join(RUN_FILE);
-    match std::fs::read_to_string(&info_path) {
-        Ok(text) => {
-            let existing: RunInfo =
-                serde_json::from_str(&text).map_err(|e| io(anyhow!("{}: unreadable: {e}", info_path.display())))?;
-            if existing != info && !opts.force {
-                return Err(InputError::Argument(format!(
-                    "{}: holds shards of another campaign (or another --trials); use another --out",
-                    out_dir.display()
-                ))
-                .into());
-            }
+    // Shared: shards of one result run side by side, never beside a single
+    // run into the same folder or its merge. Then this shard's own lock.
+    let mut dir_lock = lock_result(&out_dir, Mode::Shared)?;
+    let _shard_lock = lock_shard(&out_dir, shard)?;
+    if result_dir::claim_sharded(&out_dir, campaign, opts.force)? == Claim::Foreign {
+        // Taking a folder over needs it to ourselves: no shard run in flight.
+        dir_lock.release();
+        let exclusive = lock_result(&out_dir, Mode::Exclusive)?;
+        if result_dir::claim_sharded(&out_dir, campaign, opts.force)? == Claim::Foreign {
+            result_dir::take_over_sharded(&out_dir, campaign)?;
         }
-        Err(_) => {
-            parts::write_atomic(&out_dir.join(SHARDED_CAMPAIGN_FILE), campaign.source_text.as_bytes()).map_err(io)?;
-            parts::write_atomic(&info_path, serde_json::to_string_pretty(&info).map_err(io)?.as_bytes()).map_err(io)?;
-        }
+        exclusive.release();
+        dir_lock = lock_result(&out_dir, Mode::Shared)?;
     }
     let range = shard.trial_range(campaign.trials);
     let shard_dir = out_dir.join(shard.dir_name());
@@ -197,76 +270,141 @@ fn run_shard(
     }
     let partial = partial_dir(&shard_dir, Some(shard))?;
     let start = Instant::now();
-    let (rows, threads, resumed) = run_range(campaign, opts, &partial, range.clone(), Some(shard))?;
-    // The shard's single file: the merged parts, renamed to part.parquet.
-    std::fs::rename(partial.join(TRIALS_FILE), partial.join(SHARD_PART_FILE)).map_err(io)?;
-    finish_part(campaign, &partial.join(SHARD_PART_FILE), range.clone(), rows, Some((shard.index, shard.count)))
-        .map_err(io)?;
-    let _ = std::fs::remove_file(partial.join(RUN_FILE));
-    let _ = std::fs::remove_file(partial.join(CAMPAIGN_FILE));
+    prepare_partial(campaign, opts, &partial)?;
+    let waves = run_waves(campaign, opts, &partial, range.clone(), Some(shard))?;
+    // The shard's single file: the merged waves, with its manifest.
+    let stage = fresh_stage(&partial)?;
+    let part = stage.join(SHARD_PART_FILE);
+    let rows = write_merged(campaign, &wave_sources(&partial, range.clone()), range.clone(), &part).map_err(io)?;
+    finish_part(campaign, &part, range.clone(), rows, Some((shard.index, shard.count))).map_err(io)?;
+    abort_if(Fault::AbortAfterMerge);
     // A merged table no longer describes the shards once one is rewritten:
     // remove it first, so that the analysis commands read the shards until
     // `merge` is run again (a run can never leave a stale merge behind).
     for merged in [TRIALS_FILE, SUMMARY_FILE] {
-        match std::fs::remove_file(out_dir.join(merged)) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
-            _ => {}
-        }
+        fsio::remove_if_present(&out_dir.join(merged)).map_err(io)?;
     }
-    replace_dir(&partial, &shard_dir).map_err(io)?;
+    replace_dir(&stage, &shard_dir).map_err(io)?;
+    abort_if(Fault::AbortAfterInstall);
+    discard_partial(&partial)?;
+    drop(dir_lock);
     Ok(RunReport {
         out_dir: shard_dir,
         trials: range.end - range.start,
-        resumed_trials: resumed,
+        resumed_trials: waves.resumed,
         laws: campaign.laws.len(),
         rows,
         wall_s: start.elapsed().as_secs_f64(),
-        threads,
+        threads: waves.threads,
         summary: vec![],
     })
 }
 
-/// `.NAME.partial` beside `target` (created if absent).
-fn partial_dir(target: &Path, shard: Option<ShardSpec>) -> Result<PathBuf, CliError> {
-    let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display())).map_err(io)?;
-    let name = match shard {
-        Some(s) => s.dir_name(),
-        None => target
-            .file_name()
-            .ok_or_else(|| InputError::Argument(format!("--out {}: not a directory name", target.display())))?
-            .to_string_lossy()
-            .into_owned(),
-    };
-    Ok(parent.join(format!(".{name}.partial")))
+/// Keeps a partial folder to resume, or starts a fresh one.
+///
+/// With `--resume`, a partial run of another campaign (another file, seed or
+/// `--trials`), or one that stopped on an error, is refused with what
+/// differs — its work would be thrown away — unless `--force` is given.
+/// Without `--resume` a partial folder is discarded: the lock guarantees
+/// that no other process is working in it.
+fn prepare_partial(campaign: &Campaign, opts: &RunOptions, dir: &Path) -> Result<(), CliError> {
+    let info = RunInfo::of(campaign);
+    if dir.exists() {
+        let keep = match (opts.resume, RunInfo::read(&dir.join(RUN_FILE))) {
+            (true, Ok(Some(old))) if !opts.force => {
+                if let Some(why) = &old.failed {
+                    return Err(InputError::Argument(format!(
+                        "{}: the run that left this partial folder stopped on an error ({why}); resuming would meet it again: \
+                         run without --resume (or with --force) to start over",
+                        dir.display()
+                    ))
+                    .into());
+                }
+                if !old.same_run(&info) {
+                    return Err(InputError::Argument(format!(
+                        "{}: --resume: the partial run there is of a different campaign ({}); \
+                         run without --resume, or with --force, to discard it and start over",
+                        dir.display(),
+                        old.difference(&info)
+                    ))
+                    .into());
+                }
+                true
+            }
+            _ => false,
+        };
+        if !keep {
+            std::fs::remove_dir_all(dir).with_context(|| format!("removing {}", dir.display())).map_err(io)?;
+        }
+    }
+    let parts_dir = dir.join(PARTS_DIR);
+    std::fs::create_dir_all(&parts_dir).with_context(|| format!("creating {}", parts_dir.display())).map_err(io)?;
+    fsio::sync_dir(fsio::parent_of(dir)).map_err(io)?;
+    info.write(&dir.join(RUN_FILE)).map_err(io)?;
+    fsio::write_atomic(&dir.join(CAMPAIGN_FILE), campaign.source_text.as_bytes()).map_err(io)
 }
 
-/// Runs `range` into `dir`: waves as parts, then `dir/trials.parquet`.
-/// Returns (rows, threads, trials skipped as already finished).
-fn run_range(
+/// `DIR/result`, emptied (a crash may have left a half-assembled one).
+fn fresh_stage(partial: &Path) -> Result<PathBuf, CliError> {
+    let stage = partial.join(STAGE_DIR);
+    if stage.exists() {
+        std::fs::remove_dir_all(&stage).with_context(|| format!("removing {}", stage.display())).map_err(io)?;
+    }
+    std::fs::create_dir_all(&stage).with_context(|| format!("creating {}", stage.display())).map_err(io)?;
+    Ok(stage)
+}
+
+/// Removes a partial folder whose result is in place: `_run.json` first, so
+/// that a crash half-way leaves nothing that claims to be resumable.
+fn discard_partial(partial: &Path) -> Result<(), CliError> {
+    fsio::remove_if_present(&partial.join(RUN_FILE)).map_err(io)?;
+    std::fs::remove_dir_all(partial).with_context(|| format!("removing {}", partial.display())).map_err(io)
+}
+
+/// The absolute waves [w·WAVE, (w+1)·WAVE) that meet `range`, cut to it;
+/// produced one at a time.
+fn waves(range: Range<u64>) -> impl Iterator<Item = Range<u64>> {
+    let first = range.start / WAVE_TRIALS;
+    let last = range.end.div_ceil(WAVE_TRIALS);
+    (first..last)
+        .map(move |w| (w * WAVE_TRIALS).max(range.start)..(w.saturating_add(1).saturating_mul(WAVE_TRIALS)).min(range.end))
+        .filter(|r| !r.is_empty())
+}
+
+fn wave_count(range: Range<u64>) -> u64 {
+    if range.is_empty() { 0 } else { range.end.div_ceil(WAVE_TRIALS) - range.start / WAVE_TRIALS }
+}
+
+fn wave_sources(partial: &Path, range: Range<u64>) -> Vec<PartSource> {
+    let parts_dir = partial.join(PARTS_DIR);
+    waves(range).map(|r| PartSource { path: wave_part_path(&parts_dir, r.start), trials: r }).collect()
+}
+
+/// What [`run_waves`] did.
+struct Waves {
+    threads: usize,
+    /// Trials found finished (with `--resume`) and skipped.
+    resumed: u64,
+}
+
+/// Why a wave was not finished.
+enum Stop {
+    Interrupted,
+    /// A trial panicked: which, and the panic's message.
+    Panicked(String),
+}
+
+/// Runs every wave of `range` that is not already finished into
+/// `dir/parts`. Returns once every wave has its part (else an error: an
+/// interruption, a panicking trial, a write failure).
+fn run_waves(
     campaign: &Campaign,
     opts: &RunOptions,
     dir: &Path,
     range: Range<u64>,
     shard: Option<ShardSpec>,
-) -> Result<(u64, usize, u64), CliError> {
-    let info = RunInfo { campaign_hash: campaign_hash(campaign), trials: campaign.trials };
-    if dir.exists() {
-        let same = std::fs::read_to_string(dir.join(RUN_FILE))
-            .ok()
-            .and_then(|t| serde_json::from_str::<RunInfo>(&t).ok())
-            .is_some_and(|i| i == info);
-        if !(opts.resume && same) {
-            // A fresh start (or a partial run of something else): discard it.
-            std::fs::remove_dir_all(dir).with_context(|| format!("removing {}", dir.display())).map_err(io)?;
-        }
-    }
-    let parts_dir = dir.join("parts");
-    std::fs::create_dir_all(&parts_dir).with_context(|| format!("creating {}", parts_dir.display())).map_err(io)?;
-    parts::write_atomic(&dir.join(RUN_FILE), serde_json::to_string_pretty(&info).map_err(io)?.as_bytes())
-        .map_err(io)?;
-    parts::write_atomic(&dir.join(CAMPAIGN_FILE), campaign.source_text.as_bytes()).map_err(io)?;
-
+) -> Result<Waves, CliError> {
+    let parts_dir = dir.join(PARTS_DIR);
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = opts.threads {
         builder = builder.num_threads(n);
@@ -274,191 +412,146 @@ fn run_range(
     let pool = builder.build().map_err(io)?;
     let threads = pool.current_num_threads();
 
-    // Waves: absolute trial blocks [w·WAVE, (w+1)·WAVE) cut to the range.
-    let waves: Vec<Range<u64>> = (range.start / WAVE_TRIALS..range.end.div_ceil(WAVE_TRIALS))
-        .map(|w| (w * WAVE_TRIALS).max(range.start)..((w + 1) * WAVE_TRIALS).min(range.end))
-        .filter(|r| !r.is_empty())
-        .collect();
-    let part_path = |r: &Range<u64>| parts_dir.join(format!("wave-{:010}.parquet", r.start));
-    let mut todo = Vec::new();
-    let mut resumed = 0;
-    for r in &waves {
-        if opts.resume && verify_part(campaign, &part_path(r), r.clone()).is_ok() {
-            resumed += r.end - r.start;
-        } else {
-            todo.push(r.clone());
+    // The waves already on disk, from the folder listing: memory in the
+    // number of parts that exist, not in the number of trials.
+    let mut on_disk = BTreeSet::new();
+    if opts.resume {
+        for entry in std::fs::read_dir(&parts_dir).map_err(io)? {
+            if let Some(start) = result_dir::wave_start_of(&entry.map_err(io)?.file_name().to_string_lossy()) {
+                on_disk.insert(start);
+            }
         }
     }
 
     let bar = progress_bar(range.end - range.start, opts.progress);
-    bar.inc(resumed);
-    let written = std::thread::scope(|scope| -> anyhow::Result<()> {
+    let mut resumed = 0;
+    let mut resumed_waves = 0u64;
+    let mut stop: Option<Stop> = None;
+    let written = std::thread::scope(|scope| -> anyhow::Result<u64> {
         let (tx, rx) = sync_channel::<(Range<u64>, Vec<TrialResult>)>(1);
-        let writer_thread = scope.spawn(move || -> anyhow::Result<()> {
+        let parts_dir = &parts_dir;
+        let writer_thread = scope.spawn(move || -> anyhow::Result<u64> {
             let mut table = TableBuilder::new(campaign);
+            let mut written = 0;
             for (r, wave) in rx {
                 for t in &wave {
                     table.push(campaign, t);
                 }
                 let mut frame = table.take_frame()?;
-                let path = part_path(&r);
+                let path = wave_part_path(parts_dir, r.start);
                 crate::output::write_frame_atomic(&path, &mut frame)?;
                 finish_part(campaign, &path, r.clone(), frame.height() as u64, shard.map(|s| (s.index, s.count)))?;
+                written += 1;
             }
-            Ok(())
+            Ok(written)
         });
-        for r in &todo {
-            if INTERRUPTED.load(Ordering::SeqCst) {
+        for r in waves(range.clone()) {
+            if on_disk.contains(&r.start) {
+                match verify_part(campaign, &wave_part_path(&parts_dir, r.start), r.clone()) {
+                    Ok(_) => {
+                        resumed += r.end - r.start;
+                        resumed_waves += 1;
+                        bar.inc(r.end - r.start);
+                        continue;
+                    }
+                    Err(PartProblem::Missing) => {}
+                    Err(p) => eprintln!("crosswind: wave {}..{}: the saved part {p}; re-running it", r.start, r.end),
+                }
+            }
+            if interrupted() {
+                stop = Some(Stop::Interrupted);
                 break;
             }
-            let groups = (r.end - r.start).div_ceil(LANES as u64);
-            let wave: Vec<TrialResult> = pool.install(|| {
-                let nested: Vec<Vec<TrialResult>> = (0..groups)
-                    .into_par_iter()
-                    .map(|g| {
-                        let start = r.start + g * LANES as u64;
-                        let count = (r.end - start).min(LANES as u64);
-                        let out = run_trial_group(campaign, start, count);
-                        bar.inc(count);
-                        out
-                    })
-                    .collect();
-                nested.into_iter().flatten().collect()
-            });
-            if tx.send((r.clone(), wave)).is_err() {
-                break; // the writer failed; its error is reported below
+            match run_wave(campaign, &pool, r.clone(), &bar) {
+                Ok(wave) => {
+                    if tx.send((r, wave)).is_err() {
+                        break; // the writer failed; its error is reported below
+                    }
+                }
+                Err(s) => {
+                    stop = Some(s);
+                    break;
+                }
             }
         }
         drop(tx);
         writer_thread.join().map_err(|_| anyhow!("the Parquet writer thread panicked"))?
     });
     bar.finish_and_clear();
-    written.map_err(io)?;
-    if INTERRUPTED.load(Ordering::SeqCst) {
-        let done = waves.iter().filter(|r| verify_part(campaign, &part_path(r), (*r).clone()).is_ok()).count();
-        return Err(CliError::Interrupted(format!(
-            "interrupted: {done} of {} waves of {WAVE_TRIALS} trials are saved in {}; run the same command with --resume to continue",
-            waves.len(),
+    let written = written.map_err(io)?;
+    match stop {
+        None => Ok(Waves { threads, resumed }),
+        Some(Stop::Interrupted) => Err(CliError::Interrupted(format!(
+            "interrupted: {} of {} waves of {WAVE_TRIALS} trials are saved in {}; run the same command with --resume to continue",
+            resumed_waves + written,
+            wave_count(range),
             dir.display()
-        )));
-    }
-
-    let sources: Vec<PartSource> = waves.iter().map(|r| PartSource { path: part_path(r), trials: r.clone() }).collect();
-    let rows = write_merged(campaign, &sources, range, &dir.join(TRIALS_FILE)).map_err(io)?;
-    std::fs::remove_dir_all(&parts_dir).map_err(io)?;
-    Ok((rows, threads, resumed))
-}
-
-/// Moves a finished directory into place, replacing an older result only
-/// after the new one is complete.
-fn replace_dir(partial: &Path, out_dir: &Path) -> anyhow::Result<()> {
-    if out_dir.exists() {
-        let old = out_dir.with_file_name(format!(
-            ".{}.old-{}",
-            out_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
-            std::process::id()
-        ));
-        std::fs::rename(out_dir, &old).with_context(|| format!("moving the old {} aside", out_dir.display()))?;
-        std::fs::rename(partial, out_dir).with_context(|| format!("moving the result to {}", out_dir.display()))?;
-        std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
-    } else {
-        std::fs::rename(partial, out_dir).with_context(|| format!("moving the result to {}", out_dir.display()))?;
-    }
-    Ok(())
-}
-
-/// What `crosswind merge` reports.
-#[derive(Debug, Clone)]
-pub struct MergeReport {
-    pub shards: u64,
-    pub rows: u64,
-    pub summary: Vec<LawSummary>,
-}
-
-/// A sharded result whose every shard has been checked: see [`verify_shards`].
-#[derive(Debug, Clone)]
-pub struct VerifiedShards {
-    /// The campaign of `_campaign.toml`, with the trial count of `_run.json`.
-    pub campaign: Campaign,
-    /// The text of `_campaign.toml` (written as `campaign.toml` by a merge).
-    pub text: String,
-    /// Every shard's part, in shard order 0..N-1 — which is trial order,
-    /// since shard K holds the K-th contiguous block of trials.
-    pub parts: Vec<PartSource>,
-}
-
-/// Checks that every shard of a sharded result is present, complete and of
-/// the same campaign: `_campaign.toml` must match the hash in `_run.json`,
-/// shards 0..N-1 (N from the first shard's manifest) must all be there with
-/// the trial range, row count and checksum their manifests claim, and no
-/// `shard=K` folder may lie outside N. Any problem is an input error (exit
-/// status 2) naming the shard. `crosswind merge` and the analysis commands
-/// (which read an unmerged sharded directory directly) both go through here,
-/// so they accept and refuse exactly the same directories.
-pub fn verify_shards(dir: &Path) -> Result<VerifiedShards, CliError> {
-    let bad = |msg: String| CliError::Input(InputError::Argument(msg));
-    let campaign_path = dir.join(SHARDED_CAMPAIGN_FILE);
-    let text = std::fs::read_to_string(&campaign_path)
-        .map_err(|_| bad(format!("{}: not a sharded result (no {SHARDED_CAMPAIGN_FILE})", dir.display())))?;
-    let info: RunInfo = std::fs::read_to_string(dir.join(RUN_FILE))
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok())
-        .ok_or_else(|| bad(format!("{}: missing or unreadable {RUN_FILE}", dir.display())))?;
-    let campaign = Campaign::from_text(&text, &campaign_path)?.with_trials(info.trials);
-    if campaign_hash(&campaign) != info.campaign_hash {
-        return Err(bad(format!("{}: {SHARDED_CAMPAIGN_FILE} does not match {RUN_FILE}", dir.display())));
-    }
-    // Every shard folder, with the count its manifest claims.
-    let mut found: Vec<(u64, PathBuf)> = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(io)? {
-        let entry = entry.map_err(io)?;
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if let Some(k) = name.strip_prefix("shard=") {
-            let k: u64 = k.parse().map_err(|_| bad(format!("{}: not a shard folder name", entry.path().display())))?;
-            found.push((k, entry.path()));
+        ))),
+        Some(Stop::Panicked(what)) => {
+            // Not resumable: mark the partial run, so --resume refuses it.
+            let mut info = RunInfo::of(campaign);
+            info.failed = Some(what.clone());
+            info.write(&dir.join(RUN_FILE)).map_err(io)?;
+            Err(CliError::Runtime(anyhow!(
+                "{what}; the run is stopped ({} is kept for inspection, marked as failed: --resume will not continue it)",
+                dir.display()
+            )))
         }
     }
-    if found.is_empty() {
-        return Err(bad(format!("{}: no shard=K folders", dir.display())));
-    }
-    found.sort();
-    let first = &found[0].1;
-    let m0 = std::fs::read_to_string(parts::manifest_path(&first.join(SHARD_PART_FILE)))
-        .ok()
-        .and_then(|t| serde_json::from_str::<parts::Manifest>(&t).ok())
-        .ok_or_else(|| bad(format!("{}: shard has no readable manifest (interrupted?)", first.display())))?;
-    let count = m0.shard_count.ok_or_else(|| bad(format!("{}: manifest has no shard count", first.display())))?;
-    let mut sources = Vec::new();
-    for k in 0..count {
-        let spec = ShardSpec { index: k, count };
-        let part = dir.join(spec.dir_name()).join(SHARD_PART_FILE);
-        let range = spec.trial_range(campaign.trials);
-        match verify_part(&campaign, &part, range.clone()) {
-            Ok(m) if m.shard_count == Some(count) && m.shard == Some(k) => {}
-            Ok(_) => return Err(bad(format!("{}: manifest names another shard or shard count", part.display()))),
-            Err(p) => return Err(bad(format!("shard {k} of {count} ({}) {p}", part.display()))),
-        }
-        sources.push(PartSource { path: part, trials: range });
-    }
-    if let Some((k, p)) = found.iter().find(|(k, _)| *k >= count) {
-        return Err(bad(format!("{}: shard {k} is outside the shard count {count}", p.display())));
-    }
-    Ok(VerifiedShards { campaign, text, parts: sources })
 }
 
-/// Checks a sharded result ([`verify_shards`]) and writes `trials.parquet`,
-/// `summary.parquet` and `campaign.toml` beside the shards (atomically).
-pub fn merge(dir: &Path) -> Result<MergeReport, CliError> {
-    let VerifiedShards { campaign, text, parts: sources } = verify_shards(dir)?;
-    let count = sources.len() as u64;
-    // campaign.toml first: once trials.parquet exists, replay and report
-    // read the result as a single run and need it beside the table.
-    parts::write_atomic(&dir.join(CAMPAIGN_FILE), text.as_bytes()).map_err(io)?;
-    let rows = write_merged(&campaign, &sources, 0..campaign.trials, &dir.join(TRIALS_FILE)).map_err(io)?;
-    let law_order: Vec<String> = campaign.laws.iter().map(|l| l.label.clone()).collect();
-    let summary = summary::summarize(&dir.join(TRIALS_FILE), &law_order).map_err(io)?;
-    summary::write_summary(&dir.join(SUMMARY_FILE), &summary).map_err(io)?;
-    Ok(MergeReport { shards: count, rows, summary })
+/// One wave's trials, in trial order; stops early (the wave is then not
+/// written) on an interruption, checked before every group, or a panic.
+fn run_wave(
+    campaign: &Campaign,
+    pool: &rayon::ThreadPool,
+    r: Range<u64>,
+    bar: &ProgressBar,
+) -> Result<Vec<TrialResult>, Stop> {
+    let groups = (r.end - r.start).div_ceil(LANES as u64);
+    let nested: Vec<Vec<TrialResult>> = pool.install(|| {
+        (0..groups)
+            .into_par_iter()
+            .map(|g| {
+                if interrupted() {
+                    return Err(Stop::Interrupted);
+                }
+                let start = r.start + g * LANES as u64;
+                let count = (r.end - start).min(LANES as u64);
+                let out = catch_unwind(AssertUnwindSafe(|| {
+                    panic_if_faulty(start..start + count);
+                    run_trial_group(campaign, start, count)
+                }))
+                .map_err(|payload| Stop::Panicked(which_trial_panics(campaign, start..start + count, &*payload)))?;
+                bar.inc(count);
+                Ok(out)
+            })
+            .collect::<Result<Vec<_>, Stop>>()
+    })?;
+    Ok(nested.into_iter().flatten().collect())
+}
+
+/// Names the trial of a panicking group: each is re-run alone (bit-identical
+/// to the group, so the same trial panics again).
+fn which_trial_panics(campaign: &Campaign, group: Range<u64>, payload: &(dyn std::any::Any + Send)) -> String {
+    for t in group.clone() {
+        let alone = catch_unwind(AssertUnwindSafe(|| {
+            panic_if_faulty(t..t + 1);
+            run_trial(campaign, t)
+        }));
+        if let Err(p) = alone {
+            return format!("trial {t} panicked: {}", panic_message(&*p));
+        }
+    }
+    format!("trials {}..{} panicked: {}", group.start, group.end, panic_message(payload))
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".into())
 }
 
 fn progress_bar(total: u64, enabled: bool) -> ProgressBar {
@@ -478,4 +571,25 @@ fn progress_bar(total: u64, enabled: bool) -> ProgressBar {
     });
     bar.set_style(style);
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waves_are_absolute_blocks_cut_to_the_range_and_lazy() {
+        let w: Vec<_> = waves(100..9000).collect();
+        assert_eq!(w, vec![100..4096, 4096..8192, 8192..9000]);
+        assert_eq!(wave_count(100..9000), 3);
+        assert_eq!(waves(4096..8192).collect::<Vec<_>>(), vec![4096..8192]);
+        assert_eq!(wave_count(5..5), 0);
+        assert_eq!(waves(5..5).count(), 0);
+        // 2⁶³ − 1 trials: the first wave comes at once (nothing is built
+        // for the other 2⁵¹), and the last ones do not overflow.
+        let huge = 0..i64::MAX as u64;
+        assert_eq!(waves(huge.clone()).next(), Some(0..WAVE_TRIALS));
+        assert_eq!(wave_count(huge), (i64::MAX as u64).div_ceil(WAVE_TRIALS));
+        assert_eq!(waves(u64::MAX - 10..u64::MAX).collect::<Vec<_>>(), vec![u64::MAX - 10..u64::MAX]);
+    }
 }

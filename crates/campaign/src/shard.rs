@@ -1,8 +1,8 @@
 //! Deterministic shards: which trials shard K of N runs.
 //!
-//! Contiguous blocks: shard k of n runs trials [⌊k·T/n⌋, ⌊(k+1)·T/n⌋)
-//! (scale-out.md §1). Because every trial's randomness depends only on
-//! (seed, trial, purpose), the union of the n shards is the single run.
+//! Contiguous blocks: shard k of n runs trials [⌊k·T/n⌋, ⌊(k+1)·T/n⌋).
+//! Because every trial's randomness depends only on (seed, trial, purpose),
+//! the union of the n shards is the single run.
 
 use crate::error::InputError;
 use std::fmt;

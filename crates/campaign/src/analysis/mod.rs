@@ -13,7 +13,7 @@ pub mod report;
 pub mod summarize;
 
 use crate::error::{CliError, InputError};
-use crate::runner::{SHARDED_CAMPAIGN_FILE, TRIALS_FILE, verify_shards};
+use crate::result_dir::{SHARDED_CAMPAIGN_FILE, TRIALS_FILE, verify_shards};
 use crate::spec::Campaign;
 use anyhow::anyhow;
 use polars::prelude::*;

@@ -1,8 +1,10 @@
 //! What a run writes: `trials.parquet` (one row per trial and law, streamed
-//! in row groups) and `summary.parquet` (per law, computed with polars from
-//! the trials table). Both are written with polars' Parquet writer (zstd);
-//! the file is the interface to every other tool (pandas, pyarrow, DuckDB).
+//! in row groups), its part files on the way (`parts`), and
+//! `summary.parquet` (per law, computed with polars from the trials table).
+//! All are written with polars' Parquet writer (zstd); the file is the
+//! interface to every other tool (pandas, pyarrow, DuckDB).
 
+pub mod parts;
 pub mod summary;
 pub mod trials;
 
@@ -44,12 +46,12 @@ pub fn parquet_writer(file: File, schema: &Schema, extra: Vec<(String, String)>)
         .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
 }
 
-/// Writes a whole frame to `path` through [`parquet_writer`], via
-/// `.NAME.tmp` and a rename, so that a reader never sees half a file.
+/// Writes a whole frame to `path` through [`parquet_writer`], durably and
+/// atomically ([`crate::fsio::write_atomic_with`]): a reader never sees half
+/// a file, and a crash leaves the old file or the new one.
 pub fn write_frame_atomic(path: &Path, df: &mut DataFrame) -> Result<()> {
-    let tmp = crate::parts::tmp_path(path);
-    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
     let schema = df.schema().clone();
-    parquet_writer(file, &schema, vec![]).finish(df).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))
+    crate::fsio::write_atomic_with(path, |file: File| {
+        parquet_writer(file, &schema, vec![]).finish(df).map(|_| ()).context("Parquet")
+    })
 }

@@ -12,14 +12,13 @@
 //! (trials `[w·WAVE_TRIALS, (w+1)·WAVE_TRIALS)`), so the bytes depend only on
 //! the rows — not on how the trials were split into shards or resumed.
 
-use crate::output::trials::TrialsWriter;
-use crate::sampling::fnv1a;
+use super::trials::TrialsWriter;
+use crate::fsio::{self, FNV1A64_BASIS, file_checksum, fnv1a64_update, write_atomic};
 use crate::spec::Campaign;
 use anyhow::{Context, Result, anyhow, bail};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fs::File;
-use std::io::{Read, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -49,43 +48,8 @@ pub struct Manifest {
 /// Identifies a campaign run: its file text and the effective trial count
 /// (`--trials` changes which rows exist).
 pub fn campaign_hash(campaign: &Campaign) -> String {
-    format!("{:016x}", fnv1a(&format!("{}\u{0}trials={}", campaign.source_text, campaign.trials)))
-}
-
-/// FNV-1a 64 of a file, hex.
-pub fn file_checksum(path: &Path) -> Result<String> {
-    let mut f = File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    let mut h: u64 = 0xCBF2_9CE4_8422_2325;
-    let mut buf = vec![0u8; 1 << 20];
-    loop {
-        let n = f.read(&mut buf).with_context(|| format!("reading {}", path.display()))?;
-        if n == 0 {
-            break;
-        }
-        for &b in &buf[..n] {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01B3);
-        }
-    }
-    Ok(format!("{h:016x}"))
-}
-
-/// Writes `bytes` to `path` through a temporary file and a rename, so a
-/// reader sees either nothing or the whole file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = tmp_path(path);
-    {
-        let mut f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes).with_context(|| format!("writing {}", tmp.display()))?;
-        f.sync_all().ok();
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
-}
-
-/// `.NAME.tmp` beside `path`.
-pub fn tmp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp"))
+    let text = format!("{}\u{0}trials={}", campaign.source_text, campaign.trials);
+    format!("{:016x}", fnv1a64_update(FNV1A64_BASIS, text.as_bytes()))
 }
 
 /// The manifest file that goes with a part file.
@@ -193,7 +157,7 @@ pub fn write_merged(campaign: &Campaign, sources: &[PartSource], covering: Range
     if expect != covering.end {
         bail!("parts end at trial {expect}, expected {}", covering.end);
     }
-    let tmp = tmp_path(out);
+    let tmp = fsio::tmp_path(out);
     let mut writer: Option<TrialsWriter> = None;
     let mut first_wave = covering.start / WAVE_TRIALS;
     if covering.is_empty() {
@@ -236,7 +200,7 @@ pub fn write_merged(campaign: &Campaign, sources: &[PartSource], covering: Range
         None => bail!("nothing to merge"),
     };
     let rows = writer.finish()?;
-    std::fs::rename(&tmp, out).with_context(|| format!("renaming {} to {}", tmp.display(), out.display()))?;
+    fsio::commit(&tmp, out)?;
     Ok(rows)
 }
 
@@ -245,18 +209,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn checksums_see_every_byte() {
-        let dir = std::env::temp_dir().join(format!("crosswind-parts-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("a.bin");
-        write_atomic(&p, b"hello").unwrap();
-        let a = file_checksum(&p).unwrap();
-        // FNV-1a 64 of "hello".
-        assert_eq!(a, "a430d84680aabd0b");
-        write_atomic(&p, b"hellp").unwrap();
-        assert_ne!(file_checksum(&p).unwrap(), a);
-        assert!(!tmp_path(&p).exists());
-        assert_eq!(manifest_path(&dir.join("part.parquet")), dir.join("_part.json"));
-        std::fs::remove_dir_all(&dir).unwrap();
+    fn manifests_sit_beside_their_parts() {
+        assert_eq!(manifest_path(Path::new("d/part.parquet")), Path::new("d/_part.json"));
+        assert_eq!(manifest_path(Path::new("wave-0000004096.parquet")), Path::new("_wave-0000004096.json"));
     }
 }
