@@ -49,18 +49,24 @@ fn spawn(args: &[&str], env: &[(&str, &str)]) -> Child {
     c.spawn().expect("start crosswind")
 }
 
-/// Waits for `child` to exit, at most `limit`; returns its output and how long it took.
-fn finish(mut child: Child, limit: Duration) -> (Output, Duration) {
+/// Waits for `child` to exit, at most `limit`, reading its output meanwhile
+/// (a child blocked on a full pipe would never exit); returns the output and
+/// how long it took.
+fn finish(child: Child, limit: Duration) -> (Output, Duration) {
     let t0 = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if t0.elapsed() > limit {
-            let _ = child.kill();
-            let o = child.wait_with_output().unwrap();
+    let pid = child.id().to_string();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    match rx.recv_timeout(limit) {
+        Ok(o) => (o.unwrap(), t0.elapsed()),
+        Err(_) => {
+            let _ = Command::new("kill").args(["-KILL", &pid]).status();
+            let o = rx.recv().unwrap().unwrap();
             panic!("crosswind still running after {limit:?}; stderr:\n{}", stderr(&o));
         }
-        std::thread::sleep(Duration::from_millis(10));
     }
-    (child.wait_with_output().unwrap(), t0.elapsed())
 }
 
 /// Finished waves (manifests) in a partial folder's `parts/`.
@@ -395,7 +401,7 @@ fn a_panicking_trial_is_named_and_its_partial_run_does_not_resume() {
     let file = write(tmp.path(), "c.toml", &campaign(7, 10_000, 2.0));
     let out = tmp.path().join("out");
     let (o, _) =
-        finish(spawn(&run_args(&file, &out, &["--threads", "2"]), &[("CROSSWIND_FAULT", "panic-trial=5001")]), LIMIT);
+        finish(spawn(&run_args(&file, &out, &["--threads", "2"]), &[("CROSSWIND_FAULT", "panic-trial=5001"), ("RUST_BACKTRACE", "0")]), LIMIT);
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("trial 5001 panicked"), "{e}");
