@@ -264,7 +264,10 @@ fn force_never_mixes_two_campaigns_shards() {
     run_ok(&file, &out, &["--shard", "0/2"]);
     let run_json = bytes(&out.join("_run.json"));
     refused(&run_args(&other, &out, &["--shard", "1/2"]), &["another campaign", "seed 7 there, 8 now"]);
-    refused(&run_args(&other, &out, &["--shard", "1/2", "--force"]), &["finished shard(s) of another campaign", "rm -r"]);
+    refused(
+        &run_args(&other, &out, &["--shard", "1/2", "--force"]),
+        &["finished shard(s) of another campaign", "rm -r"],
+    );
     refused(&run_args(&other, &out, &["--shard", "0/2", "--force"]), &["another campaign"]);
     assert_eq!(bytes(&out.join("_run.json")), run_json);
     assert!(!out.join("shard=1").exists() && !out.join(".shard=1.partial").exists());
@@ -400,8 +403,13 @@ fn a_panicking_trial_is_named_and_its_partial_run_does_not_resume() {
     let tmp = TempDir::new("panic");
     let file = write(tmp.path(), "c.toml", &campaign(7, 10_000, 2.0));
     let out = tmp.path().join("out");
-    let (o, _) =
-        finish(spawn(&run_args(&file, &out, &["--threads", "2"]), &[("CROSSWIND_FAULT", "panic-trial=5001"), ("RUST_BACKTRACE", "0")]), LIMIT);
+    let (o, _) = finish(
+        spawn(
+            &run_args(&file, &out, &["--threads", "2"]),
+            &[("CROSSWIND_FAULT", "panic-trial=5001"), ("RUST_BACKTRACE", "0")],
+        ),
+        LIMIT,
+    );
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("trial 5001 panicked"), "{e}");

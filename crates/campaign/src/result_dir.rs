@@ -22,7 +22,10 @@
 //! Locks: a single run and `merge` hold `.NAME.lock` exclusively; a shard run
 //! holds it shared (shards run side by side, but never beside a single run
 //! into the same folder or a merge of it) and holds `DIR/.shard=K.lock`
-//! exclusively (the same shard never twice).
+//! exclusively (the same shard never twice). Exclusive holders remove their
+//! lock file when done; the shared `.NAME.lock` of a sharded result stays
+//! (removing it would need a moment of exclusive hold, in which a sibling
+//! shard starting would be refused).
 
 use crate::error::{CliError, InputError};
 use crate::fsio::{self, FNV1A64_BASIS, fnv1a64_update};

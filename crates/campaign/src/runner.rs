@@ -367,7 +367,9 @@ fn waves(range: Range<u64>) -> impl Iterator<Item = Range<u64>> {
     let first = range.start / WAVE_TRIALS;
     let last = range.end.div_ceil(WAVE_TRIALS);
     (first..last)
-        .map(move |w| (w * WAVE_TRIALS).max(range.start)..(w.saturating_add(1).saturating_mul(WAVE_TRIALS)).min(range.end))
+        .map(move |w| {
+            (w * WAVE_TRIALS).max(range.start)..(w.saturating_add(1).saturating_mul(WAVE_TRIALS)).min(range.end)
+        })
         .filter(|r| !r.is_empty())
 }
 
