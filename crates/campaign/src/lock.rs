@@ -155,7 +155,7 @@ mod tests {
         assert!(!p.exists());
         // A handle opened before the removal does not give a lock that
         // excludes nobody: the taker notices and locks the new file.
-        let stale = std::fs::OpenOptions::new().read(true).write(true).create(true).open(&p).unwrap();
+        let stale = std::fs::OpenOptions::new().read(true).write(true).create(true).truncate(false).open(&p).unwrap();
         std::fs::remove_file(&p).unwrap();
         stale.try_lock().unwrap();
         let c = try_lock(&p, Mode::Exclusive).unwrap();

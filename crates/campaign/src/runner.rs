@@ -449,7 +449,7 @@ fn run_waves(
         });
         for r in waves(range.clone()) {
             if on_disk.contains(&r.start) {
-                match verify_part(campaign, &wave_part_path(&parts_dir, r.start), r.clone()) {
+                match verify_part(campaign, &wave_part_path(parts_dir, r.start), r.clone()) {
                     Ok(_) => {
                         resumed += r.end - r.start;
                         resumed_waves += 1;
