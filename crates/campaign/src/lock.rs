@@ -74,6 +74,10 @@ pub enum LockError {
     /// wrote one (shared holders write none).
     #[error("{} is held by {}", path.display(), holder(*pid))]
     Busy { path: PathBuf, pid: Option<u32> },
+    /// The filesystem has no locks (Lustre mounted without `flock`, NFS
+    /// without a lock daemon).
+    #[error("{}: the filesystem does not support file locks: {source}", path.display())]
+    Unsupported { path: PathBuf, source: std::io::Error },
     #[error("{}: cannot lock: {source}", path.display())]
     Io { path: PathBuf, source: std::io::Error },
 }
@@ -101,6 +105,9 @@ pub fn try_lock(path: &Path, mode: Mode) -> Result<Held, LockError> {
                 let _ = file.read_to_string(&mut text);
                 // An exclusive holder has written its id; shared holders none.
                 return Err(LockError::Busy { path: path.to_path_buf(), pid: text.trim().parse().ok() });
+            }
+            Err(TryLockError::Error(e)) if e.kind() == std::io::ErrorKind::Unsupported => {
+                return Err(LockError::Unsupported { path: path.to_path_buf(), source: e });
             }
             Err(TryLockError::Error(e)) => return Err(io(e)),
         }

@@ -177,37 +177,54 @@ pub fn result_lock_path(out_dir: &Path) -> Result<PathBuf, CliError> {
     Ok(fsio::parent_of(out_dir).join(format!(".{}.lock", folder_name(out_dir)?)))
 }
 
+/// A lock as taken by [`lock_result`] and [`lock_shard`]: `None` where the
+/// filesystem has no locks (a warning has then been printed).
+pub type MaybeHeld = Option<Held>;
+
+/// On a filesystem without locks the run goes ahead, unprotected, with a
+/// warning: refusing would make crosswind unusable there (Lustre mounts
+/// often lack `flock`), and the other checks (`_run.json`, manifests,
+/// checksums) still hold.
+fn unsupported(e: LockError) -> Result<MaybeHeld, CliError> {
+    eprintln!("warning: {e}; running without a lock: do not start two runs into this result");
+    Ok(None)
+}
+
 /// Takes the result's lock (see the module doc); refuses at once, naming
 /// the holder, if another process has it.
-pub fn lock_result(out_dir: &Path, mode: Mode) -> Result<Held, CliError> {
+pub fn lock_result(out_dir: &Path, mode: Mode) -> Result<MaybeHeld, CliError> {
     let path = result_lock_path(out_dir)?;
     let parent = fsio::parent_of(&path);
     std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display())).map_err(io)?;
-    lock::try_lock(&path, mode).map_err(|e| match e {
-        LockError::Busy { pid: Some(pid), .. } => bad(format!(
+    match lock::try_lock(&path, mode) {
+        Ok(h) => Ok(Some(h)),
+        Err(LockError::Busy { pid: Some(pid), .. }) => Err(bad(format!(
             "{}: another crosswind (process {pid}) is writing this result; wait for it to finish, or use another --out",
             out_dir.display()
-        )),
-        LockError::Busy { pid: None, .. } => bad(format!(
+        ))),
+        Err(LockError::Busy { pid: None, .. }) => Err(bad(format!(
             "{}: shard runs (`--shard`) are writing into this result (lock {}); wait for them to finish, or use another --out",
             out_dir.display(),
             path.display()
-        )),
-        e @ LockError::Io { .. } => io(e),
-    })
+        ))),
+        Err(e @ LockError::Unsupported { .. }) => unsupported(e),
+        Err(e @ LockError::Io { .. }) => Err(io(e)),
+    }
 }
 
 /// Takes shard `shard`'s own lock in the sharded result `dir`.
-pub fn lock_shard(dir: &Path, shard: ShardSpec) -> Result<Held, CliError> {
+pub fn lock_shard(dir: &Path, shard: ShardSpec) -> Result<MaybeHeld, CliError> {
     let path = dir.join(format!(".{}.lock", shard.dir_name()));
-    lock::try_lock(&path, Mode::Exclusive).map_err(|e| match e {
-        LockError::Busy { pid, .. } => bad(format!(
+    match lock::try_lock(&path, Mode::Exclusive) {
+        Ok(h) => Ok(Some(h)),
+        Err(LockError::Busy { pid, .. }) => Err(bad(format!(
             "{}: shard {shard} is already being run by {}; wait for it to finish",
             dir.display(),
             pid.map(|p| format!("process {p}")).unwrap_or_else(|| "another process".into())
-        )),
-        e @ LockError::Io { .. } => io(e),
-    })
+        ))),
+        Err(e @ LockError::Unsupported { .. }) => unsupported(e),
+        Err(e @ LockError::Io { .. }) => Err(io(e)),
+    }
 }
 
 /// Which campaign a sharded folder belongs to, after [`claim_sharded`].

@@ -236,12 +236,12 @@ fn run_shard(
     let _shard_lock = lock_shard(&out_dir, shard)?;
     if result_dir::claim_sharded(&out_dir, campaign, opts.force)? == Claim::Foreign {
         // Taking a folder over needs it to ourselves: no shard run in flight.
-        dir_lock.release();
+        drop(dir_lock);
         let exclusive = lock_result(&out_dir, Mode::Exclusive)?;
         if result_dir::claim_sharded(&out_dir, campaign, opts.force)? == Claim::Foreign {
             result_dir::take_over_sharded(&out_dir, campaign)?;
         }
-        exclusive.release();
+        drop(exclusive);
         dir_lock = lock_result(&out_dir, Mode::Shared)?;
     }
     let range = shard.trial_range(campaign.trials);

@@ -6,7 +6,7 @@
 use super::{METRIC_COLUMNS, TrialsTable};
 use crate::error::{CliError, InputError};
 use crate::plot::{self, Chart, GREY, PALETTE, Series};
-use crate::runner::CAMPAIGN_FILE;
+use crate::result_dir::CAMPAIGN_FILE;
 use crate::spec::Campaign;
 use crate::trial::replay_law;
 use anyhow::{Context, anyhow};

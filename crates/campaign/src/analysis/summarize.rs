@@ -4,7 +4,7 @@
 
 use super::{LawRows, TrialsTable, input_columns, load, schema};
 use crate::error::{CliError, InputError};
-use crate::runner::SUMMARY_FILE;
+use crate::result_dir::SUMMARY_FILE;
 use crate::stats::{clopper_pearson, mcnemar_exact, quantile_ci_ranks, quantile_linear, wilks_upper_order};
 use crate::table::Table;
 use anyhow::Context;
