@@ -446,3 +446,45 @@ fn threads_do_not_change_the_bytes_over_several_waves_with_turbulence_and_naviga
     let s = String::from_utf8_lossy(&t1);
     assert!(s.contains("turb_sigma_u_mps") && s.contains("nav_position_sigma_m"));
 }
+
+/// Item 1: two different campaigns of the same name started at the same
+/// moment into one result never mix: whole runs — one wins, the other is
+/// refused (the lock, or the finished result) and the result is exactly one
+/// campaign's run; first shards — the folder is claimed by exactly one
+/// campaign, the other shard is refused, and the folder's campaign is the
+/// winner's.
+#[test]
+fn two_campaigns_started_at_once_never_mix() {
+    let tmp = TempDir::new("race");
+    let a_text = campaign(7, 300, 2.0);
+    let b_text = a_text.replace("seed = 7", "seed = 8");
+    let a = write(tmp.path(), "a.toml", &a_text);
+    let b = write(tmp.path(), "b.toml", &b_text);
+    let (ra, rb) = (tmp.path().join("ref-a"), tmp.path().join("ref-b"));
+    run_ok(&a, &ra, &[]);
+    run_ok(&b, &rb, &[]);
+    for i in 0..5 {
+        let out = tmp.path().join(format!("whole{i}"));
+        let ca = spawn(&run_args(&a, &out, &[]), &[]);
+        let cb = spawn(&run_args(&b, &out, &[]), &[]);
+        let (oa, _) = finish(ca, LIMIT);
+        let (ob, _) = finish(cb, LIMIT);
+        let codes = [oa.status.code(), ob.status.code()];
+        assert!(codes.contains(&Some(0)) && codes.contains(&Some(2)), "{codes:?}\n{}\n{}", stderr(&oa), stderr(&ob));
+        let winner = if oa.status.success() { &ra } else { &rb };
+        assert_eq!(bytes(&out.join("trials.parquet")), bytes(&winner.join("trials.parquet")), "attempt {i}");
+        assert_eq!(bytes(&out.join("campaign.toml")), bytes(&winner.join("campaign.toml")), "attempt {i}");
+
+        let out = tmp.path().join(format!("sharded{i}"));
+        let ca = spawn(&run_args(&a, &out, &["--shard", "0/2"]), &[]);
+        let cb = spawn(&run_args(&b, &out, &["--shard", "1/2"]), &[]);
+        let (oa, _) = finish(ca, LIMIT);
+        let (ob, _) = finish(cb, LIMIT);
+        let codes = [oa.status.code(), ob.status.code()];
+        assert!(codes.contains(&Some(0)) && codes.contains(&Some(2)), "{codes:?}\n{}\n{}", stderr(&oa), stderr(&ob));
+        let (text, shard) = if oa.status.success() { (&a_text, 0) } else { (&b_text, 1) };
+        assert_eq!(bytes(&out.join("_campaign.toml")), text.as_bytes(), "attempt {i}");
+        assert!(out.join(format!("shard={shard}/part.parquet")).exists());
+        assert!(!out.join(format!("shard={}", 1 - shard)).exists(), "attempt {i}: the loser wrote a shard");
+    }
+}
