@@ -445,7 +445,7 @@ fn ci_smoke_table_hash() {
     let _ = std::fs::remove_dir_all(&out);
     let opts = crate::runner::RunOptions { out: Some(out.clone()), threads: Some(2), ..Default::default() };
     crate::runner::run(&campaign, &opts).unwrap();
-    let file = out.join(crate::runner::TRIALS_FILE);
+    let file = out.join(crate::result_dir::TRIALS_FILE);
     let bytes = std::fs::read(&file).unwrap();
     let df = ParquetReader::new(std::fs::File::open(&file).unwrap()).finish().unwrap();
     std::fs::remove_dir_all(&out).unwrap();

@@ -16,7 +16,7 @@ use super::{LawRows, TrialsTable, input_columns, load, schema};
 use crate::error::{CliError, InputError};
 pub use crate::output::summary::{CONFIDENCE, Estimate, LawSummary, WILKS_BETA, WILKS_GAMMA};
 use crate::output::summary::{SUMMARY_METRICS, write_summary};
-use crate::runner::SUMMARY_FILE;
+use crate::result_dir::SUMMARY_FILE;
 use crate::stats::{mcnemar_exact, quantile_linear, sorted};
 use crate::table::Table;
 use anyhow::Context;

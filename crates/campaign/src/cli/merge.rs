@@ -3,7 +3,7 @@
 use super::count;
 use crate::error::CliError;
 use crate::output::summary::format_table;
-use crate::runner;
+use crate::result_dir;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -15,13 +15,13 @@ pub struct MergeArgs {
 
 impl MergeArgs {
     pub fn run(self) -> Result<(), CliError> {
-        let report = runner::merge(&self.dir)?;
+        let report = result_dir::merge(&self.dir)?;
         print!("{}", format_table(&report.summary));
         eprintln!(
             "crosswind: merged {}, {} → {}",
             count(report.shards, "shard"),
             count(report.rows, "row"),
-            self.dir.join(runner::TRIALS_FILE).display()
+            self.dir.join(result_dir::TRIALS_FILE).display()
         );
         Ok(())
     }
