@@ -213,3 +213,171 @@ fn paper_command_writes_figures() {
         }
     }
 }
+
+/// The same as [`expect_bad`], and the message gives the line of the key.
+fn expect_bad_at_line(tag: &str, text: &str, expect: &[&str]) {
+    let mut e = expect.to_vec();
+    e.push("(line ");
+    expect_bad(tag, text, &e);
+}
+
+fn orbit() -> String {
+    with("type = \"line\"\nangle_deg = 0.0", "type = \"orbit\"\nradius_m = 250.0\ndirection = \"counter_clockwise\"")
+}
+
+/// Issue 11 item A: each of these crashed the run (panic or abort) or gave
+/// a silently wrong table; each must be refused at load time, naming the
+/// innermost key, with exit 2 and nothing written.
+#[test]
+fn distributions_that_can_draw_outside_their_input_are_refused() {
+    let turb = |body: &str| format!("{}\n[turbulence]\n{body}\n", *GOOD);
+    expect_bad_at_line(
+        "turb-altitude",
+        &turb("altitude_m = 1e300\nseverity = \"severe\""),
+        &["turbulence.altitude_m", "(0, 20000] m", "1e300"],
+    );
+    expect_bad_at_line(
+        "turb-sigma",
+        &turb("altitude_m = 100\nsigma_mps = { dist = \"lognormal\", mu = 800, sigma = 1 }"),
+        &["turbulence.sigma_mps.mu", "[-700, 700]"],
+    );
+    expect_bad_at_line(
+        "turb-w20",
+        &turb("altitude_m = 100\nw20_mps = { dist = \"weibull\", scale = 1e308, shape = 0.1 }"),
+        &["turbulence.w20_mps.scale", "[0, 1000] m/s"],
+    );
+    let nav = |body: &str| format!("{}\n[navigation]\n{body}\n", *GOOD);
+    expect_bad_at_line(
+        "nav-position",
+        &nav("position_sigma_m = { dist = \"lognormal\", mu = 800, sigma = 1 }"),
+        &["navigation.position_sigma_m.mu"],
+    );
+    expect_bad_at_line(
+        "nav-velocity",
+        &nav("velocity_sigma_mps = { dist = \"weibull\", scale = 1e308, shape = 0.1 }"),
+        &["navigation.velocity_sigma_mps.scale"],
+    );
+    expect_bad_at_line(
+        "nav-correlation",
+        &nav("correlation_s = { dist = \"lognormal\", mu = 800, sigma = 1 }"),
+        &["navigation.correlation_s.mu"],
+    );
+    let heading = "[sample]\noffset_heading_deg = { dist = \"lognormal\", mu = 800, sigma = 1 }\n";
+    for (tag, base) in [("heading-line", GOOD.clone()), ("heading-orbit", orbit())] {
+        let text = base.replacen("[sample]\n", heading, 1);
+        expect_bad_at_line(tag, &text, &["sample.offset_heading_deg.mu", "[-700, 700]"]);
+        // Finite but beyond the input's range: e^(20 + 13.75) ≈ 4.5e14 degrees.
+        let text = text.replacen("mu = 800", "mu = 20", 1);
+        expect_bad_at_line(tag, &text, &["sample.offset_heading_deg.mu", "[-1e5, 1e5] degrees"]);
+    }
+    // An untruncated normal reaches ±13.75 σ (the sampler's largest draw):
+    // a wind speed with σ = 1 and mean 5 can draw a negative speed.
+    expect_bad_at_line(
+        "normal-wind",
+        &with(
+            "wind_speed_mps = { dist = \"uniform\", min = 0.0, max = 5.0 }",
+            "wind_speed_mps = { dist = \"normal\", mean = 5.0, std = 1.0 }",
+        ),
+        &["sample.wind_speed_mps.min", "[0, 1000] m/s"],
+    );
+}
+
+#[test]
+fn trial_and_step_counts_are_bounded() {
+    for n in ["9223372036854775807", "1099511627776"] {
+        expect_bad_at_line(n, &with("trials = 3", &format!("trials = {n}")), &["trials", "at most 1e12"]);
+    }
+    expect_bad_at_line("dt", &with("dt_s = 0.01", "dt_s = 1e-9"), &["dt_s", "2e9 steps per trial", "at most 1e8"]);
+    // --trials goes through the same bound, before anything is written.
+    let tmp = TempDir::new("trials-arg");
+    let file = tmp.path().join("c.toml");
+    std::fs::write(&file, &*GOOD).unwrap();
+    let out = tmp.path().join("out");
+    let o = crosswind(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "1099511627776"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--trials: 1099511627776 is more than") && stderr(&o).contains("1e12"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+}
+
+/// Issue 11 item C: the messages that named only the parent table, blamed
+/// a key not in the file, leaked serde's internals or printed 309 digits.
+#[test]
+fn messages_name_the_innermost_key_and_its_line() {
+    let law = |body: &str| with("law = \"nlgl\"", &format!("law = \"nlgl\"\n{body}"));
+    expect_bad_at_line("law-bool", &law("l1_m = true"), &["law[1].l1_m", "invalid type: boolean"]);
+    expect_bad_at_line("law-missing", &with("law = \"nlgl\"", "label = \"x\""), &["law[1].law", "missing", "`nlgl`"]);
+    expect_bad_at_line(
+        "widdershins",
+        &orbit().replacen("counter_clockwise", "widdershins", 1),
+        &["path.direction", "unknown variant `widdershins`", "`clockwise`"],
+    );
+    expect_bad_at_line(
+        "dist-mean",
+        &with("mean = 0.0, std = 1.0", "mean = \"abc\", std = 1.0"),
+        &["sample.offset_cross_m.mean", "invalid type: string \"abc\""],
+    );
+    expect_bad_at_line(
+        "airspeed",
+        &with("airspeed_mps = 25.0", "airspeed_mps = 1e300"),
+        &["vehicle.airspeed_mps", "(0, 1000] m/s", "got 1e300"],
+    );
+    expect_bad_at_line(
+        "severity",
+        &format!("{}\n[turbulence]\naltitude_m = 100\nseverity = 3\n", *GOOD),
+        &["turbulence.severity", "`light`, `moderate` or `severe`"],
+    );
+    expect_bad_at_line(
+        "severity-list",
+        &format!("{}\n[turbulence]\naltitude_m = 100\nseverity = [\"light\", \"stormy\"]\n", *GOOD),
+        &["turbulence.severity[1]", "unknown variant `stormy`"],
+    );
+    expect_bad_at_line("big", &with("trials = 3", "trials = 1e308"), &["trials", "1e308"]);
+    for (tag, text) in [
+        ("law-bool", law("l1_m = true")),
+        ("severity", format!("{}\n[turbulence]\naltitude_m = 100\nseverity = 3\n", *GOOD)),
+        ("big", with("trials = 3", "trials = 1e308")),
+        ("no-law-key", with("law = \"nlgl\"", "l1_m = 3.0")),
+    ] {
+        let tmp = TempDir::new(tag);
+        let file = tmp.path().join("c.toml");
+        std::fs::write(&file, text).unwrap();
+        let err = stderr(&crosswind(&["run", file.to_str().unwrap(), "--out", tmp.path().join("o").to_str().unwrap()]));
+        for leak in ["untagged", "internally tagged", "variant of", "000000000000000000"] {
+            assert!(!err.contains(leak), "{tag}: {leak:?} in {err}");
+        }
+    }
+}
+
+#[test]
+fn invalid_utf8_gives_its_line() {
+    let tmp = TempDir::new("utf8");
+    let file = tmp.path().join("c.toml");
+    let mut bytes = GOOD.replacen("description", "description", 1).into_bytes();
+    let at = GOOD.find("[vehicle]").unwrap();
+    bytes.splice(at..at, b"# caf\xe9\n".iter().copied());
+    std::fs::write(&file, bytes).unwrap();
+    let line = GOOD[..at].matches('\n').count() + 1;
+    let out = tmp.path().join("out");
+    let o = crosswind(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("not valid UTF-8") && err.contains(&format!("(line {line}, column 6)")), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn campaign_names_must_make_folder_names() {
+    expect_bad_at_line("nul", &with("name = \"t\"", "name = \"a\\u0000b\""), &["name", "'\\0'", "folder name"]);
+    let long = "x".repeat(300);
+    expect_bad_at_line(
+        "long",
+        &with("name = \"t\"", &format!("name = \"{long}\"")),
+        &["name", "300 bytes", "at most 100"],
+    );
+    expect_bad_at_line("slash", &with("name = \"t\"", "name = \"a/b\""), &["name", "'/'"]);
+    expect_bad_at_line("dot", &with("name = \"t\"", "name = \".hidden\""), &["name", "starts with '.'"]);
+}

@@ -2,7 +2,7 @@
 //! library functions; errors come back typed and `main` formats them.
 
 use crate::analysis::summarize::{self, BinSpec};
-use crate::error::{CliError, InputError};
+use crate::error::CliError;
 use crate::output::summary::format_table;
 use crate::runner::{self, RunOptions};
 use crate::spec::Campaign;
@@ -165,10 +165,7 @@ pub fn main() -> Result<(), CliError> {
             };
             let mut campaign = Campaign::load(&file)?;
             if let Some(n) = trials {
-                if n == 0 {
-                    return Err(InputError::Argument("--trials: must be at least 1".into()).into());
-                }
-                campaign = campaign.with_trials(n);
+                campaign = campaign.with_trial_argument(n)?;
             }
             for w in &campaign.warnings {
                 eprintln!("warning: {w}");

@@ -13,8 +13,9 @@ use crosswind_core::guidance::{
 use crosswind_core::{GuidanceInput, GuidanceLaw};
 use serde::{Deserialize, Serialize};
 
-/// A `[[law]]` table of a campaign file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A `[[law]]` table of a campaign file (read in two steps by
+/// `spec::tagged`, so that errors name the key inside the table).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "law", rename_all = "snake_case")]
 pub enum LawSpec {
     Aogl(AoglSpec),

@@ -313,7 +313,7 @@ fn run_range(
             }
             let groups = (r.end - r.start).div_ceil(LANES as u64);
             let wave: Vec<TrialResult> = pool.install(|| {
-                let nested: Vec<Vec<TrialResult>> = (0..groups)
+                let nested: Result<Vec<Vec<TrialResult>>, _> = (0..groups)
                     .into_par_iter()
                     .map(|g| {
                         let start = r.start + g * LANES as u64;
@@ -323,8 +323,8 @@ fn run_range(
                         out
                     })
                     .collect();
-                nested.into_iter().flatten().collect()
-            });
+                nested.map(|n| n.into_iter().flatten().collect())
+            })?;
             if tx.send((r.clone(), wave)).is_err() {
                 break; // the writer failed; its error is reported below
             }

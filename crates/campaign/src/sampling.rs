@@ -1,7 +1,8 @@
 //! Per-trial random inputs, reproducible to the bit.
 //!
 //! Every draw is a pure function of (campaign seed, trial index, purpose)
-//! (statistics.md §6): the key of a ChaCha8 generator is
+//! (the counter-based design of Salmon et al., "Parallel random numbers: as
+//! easy as 1, 2, 3", SC 2011): the key of a ChaCha8 generator is
 //! SplitMix64(seed ⊕ FNV-1a(purpose)) and its stream is the trial index.
 //! Nothing depends on the worker, the thread count, the order of execution
 //! or the law, so every law of a trial faces the same conditions (common
@@ -10,7 +11,7 @@
 //! changing one distribution leaves the others' draws unchanged.
 
 use crate::spec::{Campaign, DirectionReference, InputModel, TurbulenceIntensity, WindScheduleModel};
-use crosswind_core::{PathGeometry, Vec2};
+use crosswind_core::{InvalidParameter, PathGeometry, Vec2};
 use crosswind_sim::{
     DrydenParams, DrydenTurbulence, GaussianSource, InitialState, MeanWind, NavigationNoise, NavigationNoiseParams,
     OneMinusCosineGust, Severity, TrialWind, WindEstimateError,
@@ -58,6 +59,18 @@ impl GaussianSource for ChaChaGaussian {
     fn next_standard_normal(&mut self) -> f64 {
         StandardNormal.sample(&mut self.rng)
     }
+}
+
+/// Sampled parameters a sim model refused: unreachable for a campaign that
+/// passed validation (exit status 1 if it ever happens: a bug, not bad input).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "trial {trial}: the sampled {input} parameters were refused ({source}); this is a bug in crosswind's input validation"
+)]
+pub struct SampleError {
+    pub trial: u64,
+    pub input: &'static str,
+    pub source: InvalidParameter,
 }
 
 /// The trial's wind field type.
@@ -257,7 +270,13 @@ impl TrialInputs {
     /// The trial's wind field (the same instance is reset for every law, so
     /// every law sees the same wind history, turbulence included: its noise
     /// comes from the trial's `turb_u` and `turb_v` streams).
-    pub fn wind_model(&self, campaign: &Campaign) -> CampaignWind {
+    ///
+    /// `Campaign::from_file` refuses any distribution that can draw a value
+    /// outside its input's range (`spec::limits`), so every draw gives valid
+    /// Dryden parameters and this cannot fail for a loaded campaign; the
+    /// error is still returned, never unwrapped, so that a hole in that
+    /// validation stops the run with a message instead of a panic.
+    pub fn wind_model(&self, campaign: &Campaign) -> Result<CampaignWind, SampleError> {
         let dir = self.wind_dir_deg.to_radians();
         let first = Vec2::from_polar(self.wind_speed_mps, dir);
         let mean = match (&campaign.inputs.wind_schedule, self.wind_ramp) {
@@ -288,39 +307,45 @@ impl TrialInputs {
             })
             .collect();
         let dt = campaign.sim.dt_s();
-        let turbulence = self.turbulence.map(|t| {
-            DrydenTurbulence::new(
-                t.params,
-                dt,
-                dir,
-                ChaChaGaussian::new(campaign.seed, self.trial, TURB_U),
-                ChaChaGaussian::new(campaign.seed, self.trial, TURB_V),
-            )
-            .expect("validated turbulence parameters")
-        });
+        let turbulence = self
+            .turbulence
+            .map(|t| {
+                DrydenTurbulence::new(
+                    t.params,
+                    dt,
+                    dir,
+                    ChaChaGaussian::new(campaign.seed, self.trial, TURB_U),
+                    ChaChaGaussian::new(campaign.seed, self.trial, TURB_V),
+                )
+                .map_err(|source| SampleError { trial: self.trial, input: "turbulence", source })
+            })
+            .transpose()?;
         let estimate =
             self.wind_estimate.map(|e| WindEstimateError::new(e.scale, e.direction_bias_deg.to_radians(), e.lag_s, dt));
-        TrialWind::new(mean, gusts, turbulence, estimate)
+        Ok(TrialWind::new(mean, gusts, turbulence, estimate))
     }
 
     /// The trial's navigation errors (`None`: the laws read the truth). Like
     /// the wind, one instance is reset for every law, and its noise comes from
     /// the trial's `nav_position` and `nav_velocity` streams.
-    pub fn navigation_model(&self, campaign: &Campaign) -> CampaignNavigation {
-        self.navigation.map(|n| {
-            let params = NavigationNoiseParams {
-                position_sigma_m: n.position_sigma_m,
-                velocity_sigma_mps: n.velocity_sigma_mps,
-                correlation_time_s: n.correlation_s,
-            };
-            NavigationNoise::new(
-                params,
-                campaign.sim.dt_s(),
-                ChaChaGaussian::new(campaign.seed, self.trial, NAV_POSITION),
-                ChaChaGaussian::new(campaign.seed, self.trial, NAV_VELOCITY),
-            )
-            .expect("validated navigation parameters")
-        })
+    /// Like [`TrialInputs::wind_model`], it cannot fail for a loaded campaign.
+    pub fn navigation_model(&self, campaign: &Campaign) -> Result<CampaignNavigation, SampleError> {
+        self.navigation
+            .map(|n| {
+                let params = NavigationNoiseParams {
+                    position_sigma_m: n.position_sigma_m,
+                    velocity_sigma_mps: n.velocity_sigma_mps,
+                    correlation_time_s: n.correlation_s,
+                };
+                NavigationNoise::new(
+                    params,
+                    campaign.sim.dt_s(),
+                    ChaChaGaussian::new(campaign.seed, self.trial, NAV_POSITION),
+                    ChaChaGaussian::new(campaign.seed, self.trial, NAV_VELOCITY),
+                )
+                .map_err(|source| SampleError { trial: self.trial, input: "navigation", source })
+            })
+            .transpose()
     }
 
     /// Start state: the path point at along-track `offset_along_m`, moved
@@ -353,7 +378,7 @@ mod tests {
     #[test]
     fn golden_values_of_the_streams() {
         // A dependency bump that changes the numbers must fail here, not
-        // silently change every result (rust.md, value stability).
+        // silently change every result (rand's book, "Portability").
         assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
         assert_eq!(fnv1a(""), 0xCBF2_9CE4_8422_2325);
         assert_eq!(fnv1a("a"), 0xAF63_DC4C_8601_EC8C);

@@ -1,6 +1,6 @@
 //! One trial: draw its inputs once, fly every law through the same conditions.
 
-use crate::sampling::{CampaignNavigation, CampaignWind, TrialInputs};
+use crate::sampling::{CampaignNavigation, CampaignWind, SampleError, TrialInputs};
 use crate::spec::Campaign;
 use crosswind_sim::{
     InitialState, NoRecord, Observer, TrialMetrics, simulate_lanes_with_navigation, simulate_with_navigation,
@@ -14,14 +14,14 @@ pub struct TrialResult {
 }
 
 /// Runs trial `trial` of `campaign` for every law.
-pub fn run_trial(campaign: &Campaign, trial: u64) -> TrialResult {
+pub fn run_trial(campaign: &Campaign, trial: u64) -> Result<TrialResult, SampleError> {
     let inputs = TrialInputs::draw(campaign, trial);
-    let mut wind = inputs.wind_model(campaign);
-    let mut nav = inputs.navigation_model(campaign);
+    let mut wind = inputs.wind_model(campaign)?;
+    let mut nav = inputs.navigation_model(campaign)?;
     let initial = inputs.initial_state(campaign);
     let metrics =
         (0..campaign.laws.len()).map(|k| fly(campaign, k, &mut wind, &mut nav, initial, &mut NoRecord)).collect();
-    TrialResult { inputs, metrics }
+    Ok(TrialResult { inputs, metrics })
 }
 
 /// One law through one trial's conditions; `wind` and `nav` are reset by the
@@ -44,14 +44,21 @@ pub const LANES: usize = 4;
 /// Runs trials `first .. first + count` for every law, [`LANES`] trials at a
 /// time in lock-step (bit-identical to [`run_trial`], which a test checks;
 /// only faster, see `simulate_lanes`).
-pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Vec<TrialResult> {
+pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Result<Vec<TrialResult>, SampleError> {
     if count as usize != LANES {
         return (first..first + count).map(|t| run_trial(campaign, t)).collect();
     }
     let inputs: [TrialInputs; LANES] = std::array::from_fn(|i| TrialInputs::draw(campaign, first + i as u64));
     let initial = std::array::from_fn(|i| inputs[i].initial_state(campaign));
-    let mut winds: [CampaignWind; LANES] = std::array::from_fn(|i| inputs[i].wind_model(campaign));
-    let mut navs: [CampaignNavigation; LANES] = std::array::from_fn(|i| inputs[i].navigation_model(campaign));
+    let [w0, w1, w2, w3] = &inputs;
+    let mut winds: [CampaignWind; LANES] =
+        [w0.wind_model(campaign)?, w1.wind_model(campaign)?, w2.wind_model(campaign)?, w3.wind_model(campaign)?];
+    let mut navs: [CampaignNavigation; LANES] = [
+        w0.navigation_model(campaign)?,
+        w1.navigation_model(campaign)?,
+        w2.navigation_model(campaign)?,
+        w3.navigation_model(campaign)?,
+    ];
     let mut per_law = Vec::with_capacity(campaign.laws.len());
     for entry in &campaign.laws {
         let mut laws = std::array::from_fn(|_| entry.prototype.clone());
@@ -65,34 +72,40 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Vec<Trial
             &initial,
         ));
     }
-    inputs
+    Ok(inputs
         .into_iter()
         .enumerate()
         .map(|(i, inputs)| TrialResult { inputs, metrics: per_law.iter().map(|m| m[i]).collect() })
-        .collect()
+        .collect())
 }
 
 /// Re-runs one law of one trial with an observer (for replays and plots).
-pub fn replay_law<O: Observer>(campaign: &Campaign, trial: u64, law_index: usize, observer: &mut O) -> TrialMetrics {
+pub fn replay_law<O: Observer>(
+    campaign: &Campaign,
+    trial: u64,
+    law_index: usize,
+    observer: &mut O,
+) -> Result<TrialMetrics, SampleError> {
     let inputs = TrialInputs::draw(campaign, trial);
-    let (mut wind, mut nav) = (inputs.wind_model(campaign), inputs.navigation_model(campaign));
-    fly(campaign, law_index, &mut wind, &mut nav, inputs.initial_state(campaign), observer)
+    let (mut wind, mut nav) = (inputs.wind_model(campaign)?, inputs.navigation_model(campaign)?);
+    Ok(fly(campaign, law_index, &mut wind, &mut nav, inputs.initial_state(campaign), observer))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crosswind_sim::TrialMetrics;
 
     #[test]
     fn lock_step_groups_equal_single_trials() {
         let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../campaigns/ci-smoke.toml"));
         let campaign = Campaign::load(path).unwrap();
-        let group = run_trial_group(&campaign, 8, LANES as u64);
+        let group = run_trial_group(&campaign, 8, LANES as u64).unwrap();
         for (i, r) in group.iter().enumerate() {
-            assert_eq!(*r, run_trial(&campaign, 8 + i as u64), "trial {}", 8 + i);
+            assert_eq!(*r, run_trial(&campaign, 8 + i as u64).unwrap(), "trial {}", 8 + i);
         }
         // And replaying one law of one trial gives the same metrics.
-        let m = replay_law(&campaign, 10, 1, &mut NoRecord);
+        let m = replay_law(&campaign, 10, 1, &mut NoRecord).unwrap();
         assert_eq!(m, group[2].metrics[1]);
     }
 
@@ -106,14 +119,14 @@ mod tests {
         use crosswind_sim::WindModel;
         let campaign = load("turbulence-line.toml");
         // Lanes and single trials agree with turbulence, gusts and roll lag on.
-        let group = run_trial_group(&campaign, 4, LANES as u64);
+        let group = run_trial_group(&campaign, 4, LANES as u64).unwrap();
         for (i, r) in group.iter().enumerate() {
-            assert_eq!(*r, run_trial(&campaign, 4 + i as u64), "trial {}", 4 + i);
+            assert_eq!(*r, run_trial(&campaign, 4 + i as u64).unwrap(), "trial {}", 4 + i);
         }
         // Common random numbers: the wind history after a reset (what the
         // next law sees) is the same, and it is turbulent.
         let inputs = TrialInputs::draw(&campaign, 5);
-        let mut w = inputs.wind_model(&campaign);
+        let mut w = inputs.wind_model(&campaign).unwrap();
         let dt = campaign.sim.dt_s();
         let first: Vec<_> = (0..3000).map(|k| w.wind_mps(k as f64 * dt, crosswind_core::Vec2::ZERO)).collect();
         w.reset();
@@ -121,14 +134,15 @@ mod tests {
         assert_eq!(first, again);
         let mean = crosswind_core::Vec2::from_polar(inputs.wind_speed_mps, inputs.wind_dir_deg.to_radians());
         assert!(first.iter().any(|v| (*v - mean).norm() > 0.5));
-        // Severity alternates with the trial index; σ at 100 m from wind.md §2.4.
+        // Severity alternates with the trial index; σ_u at 100 m from MIL-F-8785C's
+        // low-altitude forms: 0.1·W20/(0.177 + 0.000823·h_ft)^0.4 with W20 = 30 / 45 kt.
         let t4 = TrialInputs::draw(&campaign, 4).turbulence.unwrap();
         let t5 = inputs.turbulence.unwrap();
         assert_eq!(t4.severity, Some(crosswind_sim::Severity::Moderate));
         assert_eq!(t5.severity, Some(crosswind_sim::Severity::Severe));
         assert!((t4.params.sigma_u_mps - 2.130).abs() < 1e-3 && (t5.params.sigma_u_mps - 3.195).abs() < 1e-3);
         // Another trial has another realisation.
-        let mut other = TrialInputs::draw(&campaign, 7).wind_model(&campaign);
+        let mut other = TrialInputs::draw(&campaign, 7).wind_model(&campaign).unwrap();
         let o: Vec<_> = (0..3000).map(|k| other.wind_mps(k as f64 * dt, crosswind_core::Vec2::ZERO)).collect();
         assert_ne!(first, o);
     }
@@ -136,14 +150,14 @@ mod tests {
     #[test]
     fn wind_estimate_campaign_draws_its_errors_and_runs() {
         let campaign = load("wind-estimate-error.toml");
-        let r = run_trial(&campaign, 3);
+        let r = run_trial(&campaign, 3).unwrap();
         let e = r.inputs.wind_estimate.unwrap();
         assert!((0.7..=1.3).contains(&e.scale) && (-30.0..=30.0).contains(&e.direction_bias_deg));
         assert!((0.0..=5.0).contains(&e.lag_s));
         let ramp = r.inputs.wind_ramp.unwrap();
         assert!((15.0..=20.0).contains(&ramp.to_speed_mps) && ramp.duration_s == 15.0);
         assert_eq!(r.metrics.len(), 3);
-        assert_eq!(run_trial_group(&campaign, 0, LANES as u64)[3], run_trial(&campaign, 3));
+        assert_eq!(run_trial_group(&campaign, 0, LANES as u64).unwrap()[3], run_trial(&campaign, 3).unwrap());
         // With a perfect estimate NPFG flies differently (the estimate reaches the law).
         let text = campaign.source_text.replace(
             "scale = { dist = \"uniform\", min = 0.7, max = 1.3 }\ndirection_bias_deg = { dist = \"uniform\", min = -30.0, max = 30.0 }\nlag_s = { dist = \"uniform\", min = 0.0, max = 5.0 }",
@@ -151,7 +165,7 @@ mod tests {
         );
         assert_ne!(text, campaign.source_text);
         let perfect = Campaign::from_text(&text, &campaign.source_path).unwrap();
-        let p = run_trial(&perfect, 3);
+        let p = run_trial(&perfect, 3).unwrap();
         assert_eq!(p.inputs.wind_estimate.unwrap().scale, 1.0);
         assert_ne!(p.metrics[0], r.metrics[0], "NPFG must see the estimate");
         assert_eq!(p.metrics[1], r.metrics[1], "AOGL ignores the estimate");
@@ -198,7 +212,7 @@ mod tests {
         let plain = Campaign::from_text(&base, std::path::Path::new("p.toml")).unwrap();
         assert_eq!(TrialInputs::draw(&plain, 2).wind_speed_mps, inp.wind_speed_mps);
         use crosswind_sim::WindModel;
-        let mut w = inp.wind_model(&c);
+        let mut w = inp.wind_model(&c).unwrap();
         let seg1 = crosswind_core::Vec2::from_polar(inp.wind_segments[0].0, inp.wind_segments[0].1.to_radians());
         let z = crosswind_core::Vec2::ZERO;
         // Compare the mean part (the gusts subtracted).
@@ -225,7 +239,7 @@ mod tests {
         )
         .unwrap();
         let plain = Campaign::from_text(&base, std::path::Path::new("p.toml")).unwrap();
-        let (r, p) = (run_trial(&noisy, 6), run_trial(&plain, 6));
+        let (r, p) = (run_trial(&noisy, 6).unwrap(), run_trial(&plain, 6).unwrap());
         let n = r.inputs.navigation.unwrap();
         assert!((1.0..=3.0).contains(&n.position_sigma_m) && n.velocity_sigma_mps == 0.3 && n.correlation_s == 1.0);
         // The wind and start of the trial are unchanged; the flights are not.
@@ -238,16 +252,16 @@ mod tests {
         }
         // Lanes, single trials and replays agree with noise on (the errors are
         // replayed for every law from the trial's nav streams).
-        let group = run_trial_group(&noisy, 4, LANES as u64);
-        assert_eq!(group[2], run_trial(&noisy, 6));
-        assert_eq!(replay_law(&noisy, 6, 2, &mut NoRecord), r.metrics[2]);
+        let group = run_trial_group(&noisy, 4, LANES as u64).unwrap();
+        assert_eq!(group[2], run_trial(&noisy, 6).unwrap());
+        assert_eq!(replay_law(&noisy, 6, 2, &mut NoRecord).unwrap(), r.metrics[2]);
         // Zero σ is perfect navigation, bit for bit.
         let zero = Campaign::from_text(
             &format!("{base}\n[navigation]\nposition_sigma_m = 0.0\nvelocity_sigma_mps = 0.0\n"),
             std::path::Path::new("z.toml"),
         )
         .unwrap();
-        assert_eq!(run_trial(&zero, 6).metrics, p.metrics);
+        assert_eq!(run_trial(&zero, 6).unwrap().metrics, p.metrics);
         // Negative σ is refused with its key path.
         let e = Campaign::from_text(
             &format!("{base}\n[navigation]\nposition_sigma_m = {{ dist = \"normal\", mean = 0.0, std = 1.0 }}\n"),
@@ -261,7 +275,8 @@ mod tests {
     #[test]
     fn airspeed_dynamics_follow_npfg_and_leave_constant_airspeed_laws_alone() {
         // A 20–22 m/s headwind against a 25 m/s aircraft: NPFG asks for more
-        // airspeed to keep ground speed (laws.md §9), the plant follows.
+        // airspeed to keep ground speed (PX4 `npfg.cpp`, the airspeed reference
+        // of Stastny & Siegwart, IROS 2019), the plant follows.
         let base = smoke_text()
             .replace(
                 "wind_fraction = { dist = \"uniform\", min = 0.0, max = 0.4 }",
@@ -278,13 +293,77 @@ mod tests {
         let (fixed, dynamic) = (c(&base), c(&dynamic));
         assert!(fixed.vehicle.airspeed_dynamics().is_none() && dynamic.vehicle.airspeed_dynamics().is_some());
         for trial in [0, 1, 2] {
-            let (a, b) = (run_trial(&fixed, trial), run_trial(&dynamic, trial));
+            let (a, b) = (run_trial(&fixed, trial).unwrap(), run_trial(&dynamic, trial).unwrap());
             // AOGL and NLGL command no airspeed: the plant holds the nominal one exactly.
             assert_eq!(a.metrics[..2], b.metrics[..2], "trial {trial}");
             // NPFG's airspeed reference changes its flight.
             assert_ne!(a.metrics[2], b.metrics[2], "trial {trial}");
         }
-        let group = run_trial_group(&dynamic, 0, LANES as u64);
-        assert_eq!(group[1], run_trial(&dynamic, 1));
+        let group = run_trial_group(&dynamic, 0, LANES as u64).unwrap();
+        assert_eq!(group[1], run_trial(&dynamic, 1).unwrap());
+    }
+
+    #[test]
+    fn u_max_mps2_is_the_limit_the_vehicle_flies_with() {
+        let base = smoke_text();
+        let c = |t: &str| Campaign::from_text(t, std::path::Path::new("u.toml")).unwrap();
+        // u_max = v²/r_min = 625/75 given directly: the same flights, bit for bit.
+        let u = 25.0f64 * 25.0 / 75.0;
+        let direct = base.replace("min_turn_radius_m = 75.0", &format!("u_max_mps2 = {u:?}"));
+        assert_ne!(direct, base);
+        let (plain, direct) = (c(&base), c(&direct));
+        assert_eq!(direct.vehicle.u_max_mps2(), u);
+        assert_eq!(run_trial(&direct, 5).unwrap(), run_trial(&plain, 5).unwrap());
+        // A quarter of the turn capability: the laws saturate more and stray
+        // further (summed over trials: the expected direction, not per trial).
+        let weak = c(&base.replace("min_turn_radius_m = 75.0", &format!("u_max_mps2 = {:?}", u / 4.0)));
+        let total = |c: &Campaign, f: fn(&TrialMetrics) -> f64| -> f64 {
+            (0..8).flat_map(|t| run_trial(c, t).unwrap().metrics).map(|m| f(&m)).sum()
+        };
+        let (sat_weak, sat_plain) = (total(&weak, |m| m.saturated_fraction), total(&plain, |m| m.saturated_fraction));
+        let (peak_weak, peak_plain) = (total(&weak, |m| m.peak_abs_error_m), total(&plain, |m| m.peak_abs_error_m));
+        assert!(sat_weak > sat_plain, "saturated fraction {sat_weak} vs {sat_plain}");
+        assert!(peak_weak > peak_plain, "peak error {peak_weak} vs {peak_plain}");
+        // Validated: positive, within range, and exclusive with min_turn_radius_m.
+        let err = |t: String| Campaign::from_text(&t, std::path::Path::new("u.toml")).unwrap_err().to_string();
+        let e = err(base.replace("min_turn_radius_m = 75.0", "u_max_mps2 = 0.0"));
+        assert!(e.contains("vehicle.u_max_mps2") && e.contains("(0, 1e5]") && e.contains("line 13"), "{e}");
+        let e = err(base.replace("min_turn_radius_m = 75.0", "u_max_mps2 = 1e6"));
+        assert!(e.contains("vehicle.u_max_mps2"), "{e}");
+        let e = err(base.replace("min_turn_radius_m = 75.0", "min_turn_radius_m = 75.0\nu_max_mps2 = 3.0"));
+        assert!(e.contains("vehicle: give exactly one of"), "{e}");
+        // A tiny radius would make u_max = v²/r overflow the range: blamed on the radius.
+        let e = err(base.replace("min_turn_radius_m = 75.0", "min_turn_radius_m = 1e-6"));
+        assert!(e.contains("vehicle.min_turn_radius_m") && e.contains("u_max"), "{e}");
+    }
+
+    #[test]
+    fn divergence_limit_m_stops_and_classifies_the_trial() {
+        let base = smoke_text()
+            .replace("offset_cross_m = { dist = \"uniform\", min = -2.0, max = 2.0 }", "offset_cross_m = 3.0");
+        assert!(base.contains("offset_cross_m = 3.0"));
+        let c = |t: &str| Campaign::from_text(t, std::path::Path::new("d.toml")).unwrap();
+        let default = c(&base);
+        assert_eq!(default.sim.divergence_limit_m(), 5000.0, "the documented default");
+        // The start is 3 m off the path: a 1 m limit stops every law at once.
+        let tight = c(&base.replace("band_m = 4.0", "band_m = 4.0\ndivergence_limit_m = 1.0"));
+        assert_eq!(tight.sim.divergence_limit_m(), 1.0);
+        for t in 0..4 {
+            let (d, k) = (run_trial(&default, t).unwrap(), run_trial(&tight, t).unwrap());
+            for (a, b) in d.metrics.iter().zip(&k.metrics) {
+                assert_eq!(a.status, crosswind_sim::TrialStatus::Ok, "trial {t}");
+                assert_eq!(a.simulated_s, default.sim.duration_s());
+                assert_eq!(b.status, crosswind_sim::TrialStatus::Diverged, "trial {t}");
+                assert!(b.simulated_s < 1.0, "trial {t}: stopped after {} s", b.simulated_s);
+            }
+        }
+        let err = |t: String| Campaign::from_text(&t, std::path::Path::new("d.toml")).unwrap_err().to_string();
+        for bad in ["0.0", "-5.0", "1e300", "nan"] {
+            let e = err(base.replace("band_m = 4.0", &format!("band_m = 4.0\ndivergence_limit_m = {bad}")));
+            assert!(
+                e.contains("divergence_limit_m") && e.contains("(0, 1e7] m") && e.contains("line 10"),
+                "{bad}: {e}"
+            );
+        }
     }
 }

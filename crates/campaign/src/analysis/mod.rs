@@ -13,7 +13,8 @@ pub mod report;
 pub mod summarize;
 
 use crate::error::{CliError, InputError};
-use crate::runner::{SHARDED_CAMPAIGN_FILE, TRIALS_FILE, verify_shards};
+use crate::output::meta;
+use crate::runner::{CAMPAIGN_FILE, SHARDED_CAMPAIGN_FILE, TRIALS_FILE, verify_shards};
 use crate::spec::Campaign;
 use anyhow::anyhow;
 use polars::prelude::*;
@@ -52,6 +53,57 @@ pub struct TrialsTable {
     /// For a sharded directory, the campaign its shards were verified
     /// against (`_campaign.toml` with `_run.json`'s trial count).
     pub sharded: Option<Campaign>,
+    /// For a single or merged table, what its footer records (checked
+    /// against `DIR/campaign.toml` by [`TrialsTable::open`]).
+    pub footer: Option<Footer>,
+}
+
+/// The crosswind footer metadata of a single or merged `trials.parquet`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Footer {
+    /// `crosswind.campaign_toml`: the campaign file's text.
+    pub campaign_toml: String,
+    /// `crosswind.trials`: the trial count run (the file's, or `--trials`).
+    pub trials: u64,
+    /// `crosswind.laws`: the law labels, in order.
+    pub laws: Vec<String>,
+}
+
+impl Footer {
+    /// Reads and checks the footer of `path`: a file that is not Parquet
+    /// (or is truncated), was not written by crosswind, or whose row count
+    /// disagrees with its own footer is an input error naming it.
+    pub fn read(path: &Path) -> Result<Self, InputError> {
+        let bad = |msg: String| InputError::Argument(format!("{}: {msg}", path.display()));
+        let file = std::fs::File::open(path).map_err(|e| InputError::read(path, e))?;
+        let mut reader = ParquetReader::new(file);
+        let md = reader
+            .get_metadata()
+            .map_err(|e| bad(format!("not a readable Parquet file (truncated or not Parquet?): {e}")))?
+            .clone();
+        let kv = md.key_value_metadata().clone().unwrap_or_default();
+        let get = |k: &str| kv.iter().find(|x| x.key == k).and_then(|x| x.value.clone());
+        let foreign = |what: &str| {
+            bad(format!("not a crosswind trials table ({what}); give a result directory written by `crosswind run`"))
+        };
+        let campaign_toml =
+            get(meta::CAMPAIGN_TOML).ok_or_else(|| foreign("no crosswind.campaign_toml in its footer"))?;
+        let trials = get(meta::TRIALS)
+            .and_then(|t| t.parse::<u64>().ok())
+            .ok_or_else(|| foreign("no readable crosswind.trials in its footer"))?;
+        let laws: Vec<String> = get(meta::LAWS)
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .ok_or_else(|| foreign("no readable crosswind.laws in its footer"))?;
+        let rows = md.num_rows as u128;
+        let expect = trials as u128 * laws.len() as u128;
+        if rows != expect {
+            return Err(bad(format!(
+                "holds {rows} rows, but its footer says {trials} trials × {} laws = {expect}",
+                laws.len()
+            )));
+        }
+        Ok(Self { campaign_toml, trials, laws })
+    }
 }
 
 impl TrialsTable {
@@ -64,7 +116,33 @@ impl TrialsTable {
     pub fn open(dir: &Path) -> Result<Self, CliError> {
         let merged = dir.join(TRIALS_FILE);
         if merged.is_file() {
-            return Ok(Self { dir: dir.to_path_buf(), files: vec![merged.clone()], label: merged, sharded: None });
+            let footer = Footer::read(&merged)?;
+            // The campaign beside the table must be the one that made it:
+            // replay and report re-fly trials from it, and a swapped file
+            // would silently describe another campaign.
+            let stored = dir.join(CAMPAIGN_FILE);
+            match std::fs::read(&stored) {
+                Ok(text) if text == footer.campaign_toml.as_bytes() => {}
+                Ok(_) => {
+                    return Err(InputError::Argument(format!(
+                        "{}: does not match the campaign recorded in {} (footer key {});                          it was edited or replaced since the run: restore it, or run the campaign again",
+                        stored.display(),
+                        merged.display(),
+                        meta::CAMPAIGN_TOML
+                    ))
+                    .into());
+                }
+                Err(e) => return Err(InputError::read(&stored, e).into()),
+            }
+            let table = Self {
+                dir: dir.to_path_buf(),
+                files: vec![merged.clone()],
+                label: merged,
+                sharded: None,
+                footer: Some(footer),
+            };
+            table.check_columns()?;
+            return Ok(table);
         }
         if dir.join(SHARDED_CAMPAIGN_FILE).is_file() {
             let v = verify_shards(dir)?;
@@ -73,6 +151,7 @@ impl TrialsTable {
                 files: v.parts.into_iter().map(|p| p.path).collect(),
                 label: dir.to_path_buf(),
                 sharded: Some(v.campaign),
+                footer: None,
             });
         }
         Err(InputError::Argument(format!(
@@ -81,6 +160,22 @@ impl TrialsTable {
             dir.display()
         ))
         .into())
+    }
+
+    /// Every column the analysis commands read must be there (a table of
+    /// another program that happens to carry crosswind's footer keys).
+    fn check_columns(&self) -> Result<(), CliError> {
+        let cols = schema(self).map_err(|e| InputError::Argument(format!("{e:#}")))?;
+        let has = |c: &str| cols.iter().any(|(n, _)| n == c);
+        let required = ["trial", "law", "status"].into_iter().chain(METRIC_COLUMNS);
+        if let Some(missing) = required.into_iter().find(|c| !has(c)) {
+            return Err(InputError::Argument(format!(
+                "{}: not a crosswind trials table (no `{missing}` column)",
+                self.label.display()
+            ))
+            .into());
+        }
+        Ok(())
     }
 
     /// The table as one lazy scan over its files, in order. Hive

@@ -56,10 +56,28 @@ pub fn metric_bits(m: &TrialMetrics) -> Vec<u64> {
 /// were just verified against (`_campaign.toml` with `_run.json`'s trial
 /// count), so it is neither read nor checked twice.
 pub fn stored_campaign(table: &TrialsTable) -> Result<Campaign, CliError> {
-    match &table.sharded {
-        Some(c) => Ok(c.clone()),
-        None => Ok(Campaign::load(&table.dir.join(CAMPAIGN_FILE))?),
+    match (&table.sharded, &table.footer) {
+        (Some(c), _) => Ok(c.clone()),
+        // `TrialsTable::open` checked that campaign.toml is the footer's
+        // text; the footer also has the trial count actually run (`--trials`).
+        (None, Some(f)) => {
+            Ok(Campaign::from_text(&f.campaign_toml, &table.dir.join(CAMPAIGN_FILE))?.with_trials(f.trials))
+        }
+        (None, None) => Ok(Campaign::load(&table.dir.join(CAMPAIGN_FILE))?),
     }
+}
+
+/// The trial indices a table holds: 0 .. trials (the campaign's count).
+fn check_trial(table: &TrialsTable, campaign: &Campaign, trial: u64) -> Result<(), CliError> {
+    if trial >= campaign.trials {
+        return Err(InputError::Argument(format!(
+            "--trial {trial}: {} has trials 0 to {} (numbered from 0)",
+            table.label.display(),
+            campaign.trials - 1
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 fn status_from_str(s: &str) -> anyhow::Result<TrialStatus> {
@@ -118,6 +136,9 @@ pub fn table_rows(trials: &TrialsTable, trial: u64) -> anyhow::Result<Vec<(Strin
 pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Vec<LawReplay>), CliError> {
     let trials = TrialsTable::open(dir)?;
     let campaign = stored_campaign(&trials)?;
+    // Before any query: polars would take a trial beyond i64 as an i128
+    // literal and fail inside the scan.
+    check_trial(&trials, &campaign, trial)?;
     let rows = table_rows(&trials, trial).map_err(CliError::Runtime)?;
     if rows.is_empty() {
         return Err(InputError::Argument(format!(
@@ -145,7 +166,7 @@ pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Ve
             .map(|(_, m)| *m)
             .ok_or_else(|| CliError::Failed(format!("trial {trial} has no row for law {}", entry.label)))?;
         let mut series = TimeSeries::new(1);
-        let metrics = replay_law(&campaign, trial, k, &mut series);
+        let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| CliError::Runtime(e.into()))?;
         out.push(LawReplay { law: entry.label.clone(), metrics, table, series });
     }
     Ok((campaign, out))

@@ -202,6 +202,16 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
         column: "wind_speed_mps".into(),
         edges: vec![0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 60.0],
     }];
+    // The report bins by wind speed on its own account: say so, rather than
+    // blame a `--by` the user never gave.
+    let columns = super::schema(&trials).map_err(CliError::Runtime)?;
+    if !super::input_columns(&columns).iter().any(|c| c == "wind_speed_mps") {
+        return Err(InputError::Argument(format!(
+            "{}: has no numeric `wind_speed_mps` input column, which the report bins the violation rate by",
+            trials.label.display()
+        ))
+        .into());
+    }
     summarize::validate_bins(&trials, &by)?;
     let mut cols = summarize::needed_columns(&by);
     cols.push("wind_dir_rel_path_deg".into());
@@ -274,7 +284,7 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
         for (law, _) in &group {
             let k = campaign.laws.iter().position(|l| &l.label == law).expect("law of the campaign");
             let mut series = TimeSeries::new(1);
-            let metrics = replay_law(&campaign, trial, k, &mut series);
+            let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| rt(e.into()))?;
             replays.push(LawReplay { law: law.clone(), metrics, table: metrics, series });
         }
         let names: Vec<&str> = group.iter().map(|(l, _)| l.as_str()).collect();

@@ -327,11 +327,11 @@ mod tests {
         let c = Campaign::load(&path).unwrap().with_trials(trials);
         let mut t = TableBuilder::new(&c);
         for k in 0..trials {
-            t.push(&c, &run_trial(&c, k));
+            t.push(&c, &run_trial(&c, k).unwrap());
         }
         let first = t.take_frame().unwrap();
         // A second block has the same columns (the optional ones survive take_frame).
-        t.push(&c, &run_trial(&c, trials));
+        t.push(&c, &run_trial(&c, trials).unwrap());
         let second = t.take_frame().unwrap();
         assert_eq!(first.get_column_names(), second.get_column_names());
         first

@@ -3,8 +3,22 @@
 //! (`deny_unknown_fields` everywhere, so a typo is an error, not a silently
 //! ignored key), then [`Campaign::from_file`] validates it into the objects
 //! the runner uses, naming the key path of the first problem.
+//!
+//! Tagged tables (`[[law]]`, `[path]`, `[wind_schedule]`, distributions) are
+//! read in two steps ([`tagged`]) so that errors inside them keep their
+//! innermost key; every error gets the line of its key.
+//!
+//! Validation policy ([`limits`], README "Input ranges"): a number given
+//! must lie in its input's physical range, and a distribution is accepted
+//! only if every value it can draw does ([`distribution::Dist::reach`]: the
+//! support, or for normal, lognormal and Weibull the largest draw their
+//! samplers can return in f64). Draws are therefore never checked during a
+//! run, and no trial meets an infinite or out-of-range input. Trials and
+//! steps per trial are bounded too ([`limits::MAX_TRIALS`], [`limits::MAX_STEPS`]).
 
 pub mod distribution;
+pub mod limits;
+pub mod tagged;
 
 use crate::error::InputError;
 use crate::laws::{LawInstance, LawSpec};
@@ -13,8 +27,10 @@ use crosswind_core::{Line, Orbit, OrbitDirection, Path, PathGeometry, Vec2};
 use crosswind_sim::vehicle::{AirspeedCommand, AirspeedDynamics, RollDynamics};
 use crosswind_sim::{GustShape, Severity, SimConfig, VehicleParams};
 use distribution::{Dist, DistSpec};
-use serde::{Deserialize, Serialize};
+use limits::{Limit, num};
+use serde::{Deserialize, Deserializer, Serialize};
 use std::path::{Path as FsPath, PathBuf};
+use tagged::{describe, inner, split_tag};
 
 /// A campaign file as written.
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -51,19 +67,37 @@ pub struct CampaignFile {
 }
 
 /// One severity for every trial, or a list cycled by trial index.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 #[serde(untagged)]
 pub enum SeverityChoice {
     One(Severity),
     Cycle(Vec<Severity>),
 }
 
-/// Dryden turbulence, low-altitude model (wind.md §2–3). Give exactly one of
+/// A name or a list, told apart by the TOML type (not serde's untagged
+/// trial and error, whose message names neither the key nor the names).
+impl<'de> Deserialize<'de> for SeverityChoice {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = toml::Value::deserialize(d)?;
+        match v {
+            toml::Value::String(_) => inner(v).map(SeverityChoice::One),
+            toml::Value::Array(_) => inner(v).map(SeverityChoice::Cycle),
+            other => Err(serde::de::Error::custom(format!(
+                "expected `light`, `moderate` or `severe`, or a list of them, got {}",
+                describe(&other)
+            ))),
+        }
+    }
+}
+
+/// Dryden turbulence, low-altitude model (MIL-F-8785C §3.7 / MIL-HDBK-1797
+/// §4.9: h < 1000 ft, σ_w = 0.1·W20). Give exactly one of
 /// `severity`, `w20_mps` and `sigma_mps`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TurbulenceSpec {
-    /// Height above ground, m: sets the scale lengths and σ_u/σ_w (wind.md §2.3).
+    /// Height above ground, m: sets the scale lengths L_u = h/(0.177 + 0.000823h)^1.2
+    /// and σ_u/σ_w = 1/(0.177 + 0.000823h)^0.4, h in ft (MIL-F-8785C).
     pub altitude_m: f64,
     /// light / moderate / severe (W20 = 15 / 30 / 45 kt), or a list cycled by trial.
     pub severity: Option<SeverityChoice>,
@@ -76,7 +110,7 @@ pub struct TurbulenceSpec {
 }
 
 /// A time-varying mean wind.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum WindScheduleSpec {
     /// Speed and direction re-drawn from `[sample]` every `period_s` (ECC 2013).
@@ -85,6 +119,34 @@ pub enum WindScheduleSpec {
     /// `to_speed_mps` between `start_s` and `start_s + duration_s`; the
     /// direction stays the sampled one (PX4 PR #21764: 5 → 20 m/s in 15 s).
     Ramp { to_speed_mps: DistSpec, start_s: DistSpec, duration_s: DistSpec },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RedrawTable {
+    period_s: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RampTable {
+    to_speed_mps: DistSpec,
+    start_s: DistSpec,
+    duration_s: DistSpec,
+}
+
+/// Read by its `type` in two steps (`tagged`), so errors name the inner key.
+impl<'de> Deserialize<'de> for WindScheduleSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (name, rest) = split_tag(d, "type", &["redraw", "ramp"])?;
+        Ok(if name == "redraw" {
+            let t: RedrawTable = inner(rest)?;
+            WindScheduleSpec::Redraw { period_s: t.period_s }
+        } else {
+            let t: RampTable = inner(rest)?;
+            WindScheduleSpec::Ramp { to_speed_mps: t.to_speed_mps, start_s: t.start_s, duration_s: t.duration_s }
+        })
+    }
 }
 
 /// Most re-draw segments per trial (each adds two columns).
@@ -151,13 +213,14 @@ pub struct VehicleSpec {
     /// Give exactly one of `min_turn_radius_m` (u_max = v²/r_min) and `u_max_mps2`.
     pub min_turn_radius_m: Option<f64>,
     pub u_max_mps2: Option<f64>,
-    /// Roll-lag plant (laws.md §1.1); absent = the paper's ψ̇ = u/v.
+    /// Roll-lag plant (φ̇ = (φ_c − φ)/τ_φ, ψ̇ = g·tan φ/V, as in Stastny's
+    /// `tstastny/windy_guidance_test_bed`, `pysrc/simulation_env.py`); absent = the paper's ψ̇ = u/v.
     pub roll: Option<RollSpec>,
     /// Airspeed dynamics; absent = constant airspeed.
     pub airspeed_dynamics: Option<AirspeedDynamicsSpec>,
 }
 
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PathSpec {
     Line {
@@ -172,6 +235,37 @@ pub enum PathSpec {
         radius_m: f64,
         direction: OrbitDirection,
     },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LineTable {
+    #[serde(default)]
+    origin_m: [f64; 2],
+    angle_deg: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OrbitTable {
+    #[serde(default)]
+    centre_m: [f64; 2],
+    radius_m: f64,
+    direction: OrbitDirection,
+}
+
+/// Read by its `type` in two steps (`tagged`), so errors name the inner key.
+impl<'de> Deserialize<'de> for PathSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (name, rest) = split_tag(d, "type", &["line", "orbit"])?;
+        Ok(if name == "line" {
+            let t: LineTable = inner(rest)?;
+            PathSpec::Line { origin_m: t.origin_m, angle_deg: t.angle_deg }
+        } else {
+            let t: OrbitTable = inner(rest)?;
+            PathSpec::Orbit { centre_m: t.centre_m, radius_m: t.radius_m, direction: t.direction }
+        })
+    }
 }
 
 /// Reference for sampled directions.
@@ -334,65 +428,83 @@ pub struct Campaign {
 impl Campaign {
     /// Reads and validates a campaign file.
     pub fn load(path: &FsPath) -> Result<Self, InputError> {
-        let text = std::fs::read_to_string(path).map_err(|e| InputError::read(path, e))?;
-        Self::from_text(&text, path)
+        let bytes = std::fs::read(path).map_err(|e| InputError::read(path, e))?;
+        let text = utf8(&bytes, path)?;
+        Self::from_text(text, path)
     }
 
     /// Validates campaign text; `path` is only used in messages.
     pub fn from_text(text: &str, path: &FsPath) -> Result<Self, InputError> {
         let file = parse_toml::<CampaignFile>(text, path)?;
-        Self::from_file(file, text, path)
+        Self::from_file(file, text, path).map_err(|e| e.with_line_from(text))
     }
 
     fn from_file(f: CampaignFile, text: &str, path: &FsPath) -> Result<Self, InputError> {
         let bad = |key: &str, msg: String| InputError::invalid(path, key, msg);
-        if f.name.trim().is_empty() {
-            return Err(bad("name", "must not be empty".into()));
-        }
-        if f.name.contains(['/', '\\']) || f.name.starts_with('.') {
-            return Err(bad("name", format!("{:?} is used as a folder name: no '/', '\\' or leading '.'", f.name)));
-        }
-        if f.trials == 0 {
-            return Err(bad("trials", "must be at least 1".into()));
-        }
-        positive(&bad, "dt_s", f.dt_s)?;
-        positive(&bad, "duration_s", f.duration_s)?;
-        positive(&bad, "band_m", f.band_m)?;
+        let lim = |key: &str, v: f64, l: &Limit| l.check(v).map_err(|m| bad(key, m));
+        // A distribution whose every draw lies in `l` (module doc of `limits`).
+        let dist_in = |key: &str, d: &DistSpec, l: &Limit| -> Result<Dist, InputError> {
+            d.validate_within(l).map_err(|e| bad(&tagged::join_path(key, e.key), e.message))
+        };
+        check_name(&f.name).map_err(|m| bad("name", m))?;
+        check_trials(f.trials).map_err(|m| bad("trials", m))?;
+        lim("dt_s", f.dt_s, &limits::POSITIVE_DURATION_S)?;
+        lim("duration_s", f.duration_s, &limits::POSITIVE_DURATION_S)?;
+        lim("band_m", f.band_m, &limits::LENGTH_M)?;
         if f.dt_s > f.duration_s {
-            return Err(bad("dt_s", format!("must not exceed duration_s ({} > {})", f.dt_s, f.duration_s)));
+            return Err(bad("dt_s", format!("must not exceed duration_s ({} > {})", num(f.dt_s), num(f.duration_s))));
+        }
+        let steps = (f.duration_s / f.dt_s).round();
+        if steps > limits::MAX_STEPS {
+            return Err(bad(
+                "dt_s",
+                format!(
+                    "duration_s / dt_s = {} steps per trial; at most {} (make dt_s larger or duration_s shorter)",
+                    num(steps),
+                    num(limits::MAX_STEPS)
+                ),
+            ));
         }
         let mut sim = SimConfig::new(f.dt_s, f.duration_s, f.band_m).map_err(|e| bad("duration_s", e.to_string()))?;
         if let Some(l) = f.divergence_limit_m {
-            positive(&bad, "divergence_limit_m", l)?;
+            lim("divergence_limit_m", l, &limits::LENGTH_M)?;
             sim = sim.with_divergence_limit(l).map_err(|e| bad("divergence_limit_m", e.to_string()))?;
         }
 
         let v = &f.vehicle;
-        positive(&bad, "vehicle.airspeed_mps", v.airspeed_mps)?;
+        lim("vehicle.airspeed_mps", v.airspeed_mps, &limits::AIRSPEED_MPS)?;
         let vehicle = match (v.min_turn_radius_m, v.u_max_mps2) {
             (Some(r), None) => {
-                positive(&bad, "vehicle.min_turn_radius_m", r)?;
+                lim("vehicle.min_turn_radius_m", r, &limits::LENGTH_M)?;
+                let u = v.airspeed_mps * v.airspeed_mps / r;
+                if !limits::ACCELERATION_MPS2.contains(u) {
+                    return Err(bad(
+                        "vehicle.min_turn_radius_m",
+                        format!(
+                            "gives u_max = airspeed_mps² / min_turn_radius_m = {} m/s²; it must be {}",
+                            num(u),
+                            limits::ACCELERATION_MPS2
+                        ),
+                    ));
+                }
                 VehicleParams::from_turn_radius(v.airspeed_mps, r)
+                    .map_err(|e| bad("vehicle.min_turn_radius_m", e.to_string()))
             }
             (None, Some(u)) => {
-                positive(&bad, "vehicle.u_max_mps2", u)?;
-                VehicleParams::new(v.airspeed_mps, u)
+                lim("vehicle.u_max_mps2", u, &limits::ACCELERATION_MPS2)?;
+                VehicleParams::new(v.airspeed_mps, u).map_err(|e| bad("vehicle.u_max_mps2", e.to_string()))
             }
-            _ => return Err(bad("vehicle", "give exactly one of `min_turn_radius_m` and `u_max_mps2`".into())),
-        }
-        .map_err(|e| bad(&format!("vehicle.{}", e.name), e.to_string()))?;
+            _ => {
+                return Err(bad("vehicle", "give exactly one of `min_turn_radius_m` and `u_max_mps2`".into()));
+            }
+        }?;
         let mut vehicle = vehicle;
         if let Some(r) = &v.roll {
-            if !(r.time_constant_s.is_finite() && r.time_constant_s >= 0.0) {
-                return Err(bad(
-                    "vehicle.roll.time_constant_s",
-                    format!("must be a finite number >= 0, got {}", r.time_constant_s),
-                ));
-            }
+            lim("vehicle.roll.time_constant_s", r.time_constant_s, &limits::DURATION_S)?;
             if let Some(l) = r.bank_limit_deg
                 && !(l.is_finite() && l > 0.0 && l < 90.0)
             {
-                return Err(bad("vehicle.roll.bank_limit_deg", format!("must be in (0, 90), got {l}")));
+                return Err(bad("vehicle.roll.bank_limit_deg", format!("must be in (0, 90) degrees, got {}", num(l))));
             }
             let roll = RollDynamics {
                 time_constant_s: r.time_constant_s,
@@ -402,29 +514,23 @@ impl Campaign {
         }
         if let Some(a) = &v.airspeed_dynamics {
             let key = "vehicle.airspeed_dynamics";
-            if !(a.time_constant_s.is_finite() && a.time_constant_s >= 0.0) {
-                return Err(bad(
-                    &format!("{key}.time_constant_s"),
-                    format!("must be a finite number >= 0, got {}", a.time_constant_s),
-                ));
-            }
-            positive(&bad, &format!("{key}.min_mps"), a.min_mps)?;
-            positive(&bad, &format!("{key}.max_mps"), a.max_mps)?;
+            lim(&format!("{key}.time_constant_s"), a.time_constant_s, &limits::DURATION_S)?;
+            lim(&format!("{key}.min_mps"), a.min_mps, &limits::AIRSPEED_MPS)?;
+            lim(&format!("{key}.max_mps"), a.max_mps, &limits::AIRSPEED_MPS)?;
             if !(a.min_mps <= v.airspeed_mps && v.airspeed_mps <= a.max_mps) {
                 return Err(bad(
-                    key,
+                    &format!("{key}.min_mps"),
                     format!(
                         "[min_mps, max_mps] = [{}, {}] must contain airspeed_mps = {}",
-                        a.min_mps, a.max_mps, v.airspeed_mps
+                        num(a.min_mps),
+                        num(a.max_mps),
+                        num(v.airspeed_mps)
                     ),
                 ));
             }
             let command = match a.command_mps {
                 None => AirspeedCommand::Law,
-                Some(c) => {
-                    positive(&bad, &format!("{key}.command_mps"), c)?;
-                    AirspeedCommand::Fixed(c)
-                }
+                Some(c) => AirspeedCommand::Fixed(lim(&format!("{key}.command_mps"), c, &limits::AIRSPEED_MPS)?),
             };
             let dynamics = AirspeedDynamics {
                 time_constant_s: a.time_constant_s,
@@ -437,9 +543,15 @@ impl Campaign {
 
         let path_geom = match &f.path {
             PathSpec::Line { origin_m, angle_deg } => {
+                lim("path.origin_m[0]", origin_m[0], &limits::POSITION_M)?;
+                lim("path.origin_m[1]", origin_m[1], &limits::POSITION_M)?;
+                lim("path.angle_deg", *angle_deg, &limits::ANGLE_DEG)?;
                 Line::new(Vec2::new(origin_m[0], origin_m[1]), angle_deg.to_radians()).map(Path::Line)
             }
             PathSpec::Orbit { centre_m, radius_m, direction } => {
+                lim("path.centre_m[0]", centre_m[0], &limits::POSITION_M)?;
+                lim("path.centre_m[1]", centre_m[1], &limits::POSITION_M)?;
+                lim("path.radius_m", *radius_m, &limits::LENGTH_M)?;
                 Orbit::new(Vec2::new(centre_m[0], centre_m[1]), *radius_m, *direction).map(Path::Orbit)
             }
         }
@@ -471,134 +583,100 @@ impl Campaign {
         }
 
         let s = &f.sample;
-        let dist = |key: &str, d: &Option<DistSpec>| -> Result<Dist, InputError> {
+        let sample = |key: &str, d: &Option<DistSpec>, l: &Limit| -> Result<Dist, InputError> {
             match d {
                 None => Ok(Dist::Constant(0.0)),
-                Some(d) => d.validate().map_err(|e| bad(&format!("{key}.{}", e.key), e.message)),
+                Some(d) => dist_in(&format!("sample.{key}"), d, l),
             }
         };
+        // A fraction of airspeed must keep the wind itself in range.
+        let fraction = Limit::closed(0.0, limits::SPEED_MPS.hi / v.airspeed_mps, "(fractions of airspeed_mps)");
         let (wind_speed, wind_speed_scale, wind_key) = match (&s.wind_speed_mps, &s.wind_fraction) {
             (Some(_), Some(_)) => {
                 return Err(bad("sample", "give `wind_speed_mps` or `wind_fraction`, not both".into()));
             }
-            (_, Some(_)) => (dist("sample.wind_fraction", &s.wind_fraction)?, v.airspeed_mps, "sample.wind_fraction"),
-            _ => (dist("sample.wind_speed_mps", &s.wind_speed_mps)?, 1.0, "sample.wind_speed_mps"),
+            (_, Some(_)) => {
+                (sample("wind_fraction", &s.wind_fraction, &fraction)?, v.airspeed_mps, "sample.wind_fraction")
+            }
+            _ => (sample("wind_speed_mps", &s.wind_speed_mps, &limits::SPEED_MPS)?, 1.0, "sample.wind_speed_mps"),
         };
-        if wind_speed.lower_bound() < 0.0 {
-            return Err(bad(wind_key, "a wind speed cannot be negative (use the direction to reverse it)".into()));
-        }
         let inputs = InputModel {
             wind_speed,
             wind_speed_scale,
-            wind_direction_deg: dist("sample.wind_direction_deg", &s.wind_direction_deg)?,
+            wind_direction_deg: sample("wind_direction_deg", &s.wind_direction_deg, &limits::ANGLE_DEG)?,
             wind_direction_reference: s.wind_direction_reference,
-            offset_cross_m: dist("sample.offset_cross_m", &s.offset_cross_m)?,
-            offset_heading_deg: dist("sample.offset_heading_deg", &s.offset_heading_deg)?,
-            offset_along_m: dist("sample.offset_along_m", &s.offset_along_m)?,
+            offset_cross_m: sample("offset_cross_m", &s.offset_cross_m, &limits::POSITION_M)?,
+            offset_heading_deg: sample("offset_heading_deg", &s.offset_heading_deg, &limits::ANGLE_DEG)?,
+            offset_along_m: sample("offset_along_m", &s.offset_along_m, &limits::POSITION_M)?,
             gust: match &f.gust {
                 None => None,
                 Some(g) => {
                     if g.count > MAX_GUSTS {
                         return Err(bad("gust.count", format!("at most {MAX_GUSTS} gusts per trial, got {}", g.count)));
                     }
-                    let gd = |key: &str, d: &DistSpec| {
-                        d.validate().map_err(|e| bad(&format!("gust.{key}.{}", e.key), e.message))
-                    };
-                    let m = GustModel {
+                    let gd = |key: &str, d: &DistSpec, l: &Limit| dist_in(&format!("gust.{key}"), d, l);
+                    Some(GustModel {
                         count: g.count,
                         shape: g.shape,
-                        amplitude_mps: gd("amplitude_mps", &g.amplitude_mps)?,
-                        onset_s: gd("onset_s", &g.onset_s)?,
-                        duration_s: gd("duration_s", &g.duration_s)?,
-                        direction_deg: gd("direction_deg", &g.direction_deg)?,
+                        amplitude_mps: gd("amplitude_mps", &g.amplitude_mps, &limits::SPEED_MPS)?,
+                        onset_s: gd("onset_s", &g.onset_s, &limits::TIME_S)?,
+                        duration_s: gd("duration_s", &g.duration_s, &limits::POSITIVE_DURATION_S)?,
+                        direction_deg: gd("direction_deg", &g.direction_deg, &limits::ANGLE_DEG)?,
                         direction_reference: g.direction_reference,
-                    };
-                    if m.duration_s.lower_bound() <= 0.0 {
-                        return Err(bad("gust.duration_s", "must be > 0 for every draw".into()));
-                    }
-                    if m.amplitude_mps.lower_bound() < 0.0 {
-                        return Err(bad("gust.amplitude_mps", "must be >= 0 (use the direction to reverse it)".into()));
-                    }
-                    Some(m)
+                    })
                 }
             },
             turbulence: match &f.turbulence {
                 None => None,
-                Some(t) => Some(turbulence_model(&bad, t)?),
+                Some(t) => Some(turbulence_model(&bad, &dist_in, t)?),
             },
             wind_schedule: match &f.wind_schedule {
                 None => None,
                 Some(WindScheduleSpec::Redraw { period_s }) => {
-                    positive(&bad, "wind_schedule.period_s", *period_s)?;
+                    lim("wind_schedule.period_s", *period_s, &limits::POSITIVE_DURATION_S)?;
                     let segments = (sim.duration_s() / period_s - 1e-9).ceil().max(1.0);
                     if segments > MAX_WIND_SEGMENTS as f64 {
                         return Err(bad(
                             "wind_schedule.period_s",
-                            format!("gives {segments} segments over duration_s; at most {MAX_WIND_SEGMENTS}"),
+                            format!("gives {} segments over duration_s; at most {MAX_WIND_SEGMENTS}", num(segments)),
                         ));
                     }
                     Some(WindScheduleModel::Redraw { period_s: *period_s, segments: segments as u64 })
                 }
                 Some(WindScheduleSpec::Ramp { to_speed_mps, start_s, duration_s }) => {
-                    let d = |key: &str, d: &DistSpec| {
-                        d.validate().map_err(|e| bad(&format!("wind_schedule.{key}.{}", e.key), e.message))
-                    };
-                    let m = WindScheduleModel::Ramp {
-                        to_speed_mps: d("to_speed_mps", to_speed_mps)?,
-                        start_s: d("start_s", start_s)?,
-                        duration_s: d("duration_s", duration_s)?,
-                    };
-                    if let WindScheduleModel::Ramp { to_speed_mps, duration_s, .. } = &m {
-                        if to_speed_mps.lower_bound() < 0.0 {
-                            return Err(bad("wind_schedule.to_speed_mps", "a wind speed cannot be negative".into()));
-                        }
-                        if duration_s.lower_bound() < 0.0 {
-                            return Err(bad("wind_schedule.duration_s", "must be >= 0 for every draw".into()));
-                        }
-                    }
-                    Some(m)
+                    let d = |key: &str, d: &DistSpec, l: &Limit| dist_in(&format!("wind_schedule.{key}"), d, l);
+                    Some(WindScheduleModel::Ramp {
+                        to_speed_mps: d("to_speed_mps", to_speed_mps, &limits::SPEED_MPS)?,
+                        start_s: d("start_s", start_s, &limits::TIME_S)?,
+                        duration_s: d("duration_s", duration_s, &limits::DURATION_S)?,
+                    })
                 }
             },
             wind_estimate: match &f.wind_estimate {
                 None => None,
                 Some(e) => {
-                    let d = |key: &str, d: &Option<DistSpec>, default: f64| match d {
+                    let d = |key: &str, d: &Option<DistSpec>, default: f64, l: &Limit| match d {
                         None => Ok(Dist::Constant(default)),
-                        Some(d) => d.validate().map_err(|x| bad(&format!("wind_estimate.{key}.{}", x.key), x.message)),
+                        Some(d) => dist_in(&format!("wind_estimate.{key}"), d, l),
                     };
-                    let m = WindEstimateModel {
-                        scale: d("scale", &e.scale, 1.0)?,
-                        direction_bias_deg: d("direction_bias_deg", &e.direction_bias_deg, 0.0)?,
-                        lag_s: d("lag_s", &e.lag_s, 0.0)?,
-                    };
-                    if m.scale.lower_bound() < 0.0 {
-                        return Err(bad("wind_estimate.scale", "must be >= 0 for every draw".into()));
-                    }
-                    if m.lag_s.lower_bound() < 0.0 {
-                        return Err(bad("wind_estimate.lag_s", "must be >= 0 for every draw".into()));
-                    }
-                    Some(m)
+                    Some(WindEstimateModel {
+                        scale: d("scale", &e.scale, 1.0, &limits::FACTOR)?,
+                        direction_bias_deg: d("direction_bias_deg", &e.direction_bias_deg, 0.0, &limits::ANGLE_DEG)?,
+                        lag_s: d("lag_s", &e.lag_s, 0.0, &limits::DURATION_S)?,
+                    })
                 }
             },
             navigation: match &f.navigation {
                 None => None,
                 Some(n) => {
-                    let d = |key: &str, d: &Option<DistSpec>| -> Result<Dist, InputError> {
-                        let dist = match d {
-                            None => Dist::Constant(0.0),
-                            Some(d) => {
-                                d.validate().map_err(|x| bad(&format!("navigation.{key}.{}", x.key), x.message))?
-                            }
-                        };
-                        if dist.lower_bound() < 0.0 {
-                            return Err(bad(&format!("navigation.{key}"), "must be >= 0 for every draw".into()));
-                        }
-                        Ok(dist)
+                    let d = |key: &str, d: &Option<DistSpec>, l: &Limit| match d {
+                        None => Ok(Dist::Constant(0.0)),
+                        Some(d) => dist_in(&format!("navigation.{key}"), d, l),
                     };
                     Some(NavigationModel {
-                        position_sigma_m: d("position_sigma_m", &n.position_sigma_m)?,
-                        velocity_sigma_mps: d("velocity_sigma_mps", &n.velocity_sigma_mps)?,
-                        correlation_s: d("correlation_s", &n.correlation_s)?,
+                        position_sigma_m: d("position_sigma_m", &n.position_sigma_m, &limits::POSITION_SIGMA_M)?,
+                        velocity_sigma_mps: d("velocity_sigma_mps", &n.velocity_sigma_mps, &limits::SPEED_MPS)?,
+                        correlation_s: d("correlation_s", &n.correlation_s, &limits::DURATION_S)?,
                     })
                 }
             },
@@ -613,11 +691,13 @@ impl Campaign {
         };
         if max_wind + max_gust >= vehicle.airspeed_mps() {
             warnings.push(format!(
-                "{}: {wind_key}: the wind (mean up to {max_wind} m/s, plus gusts up to {max_gust} m/s) can reach or exceed \
+                "{}: {wind_key}: the wind (mean up to {} m/s, plus gusts up to {} m/s) can reach or exceed \
                  the airspeed ({} m/s); laws without excess-wind logic may be ill-posed there — such trials are kept and \
                  classified by `status`",
                 path.display(),
-                vehicle.airspeed_mps()
+                num(max_wind),
+                num(max_gust),
+                num(vehicle.airspeed_mps())
             ));
         }
 
@@ -642,28 +722,29 @@ impl Campaign {
         self.path.locate(self.path.point_at(0.0)).tangent_angle_rad()
     }
 
-    /// The same campaign with another trial count (`--trials`).
+    /// The same campaign with another trial count (a shard's `_run.json`).
     pub fn with_trials(mut self, trials: u64) -> Self {
         self.trials = trials;
         self
+    }
+
+    /// The same campaign with the trial count of `--trials`, checked against
+    /// the same bounds as the file's `trials`.
+    pub fn with_trial_argument(self, trials: u64) -> Result<Self, InputError> {
+        check_trials(trials).map_err(|m| InputError::Argument(format!("--trials: {m}")))?;
+        Ok(self.with_trials(trials))
     }
 }
 
 fn turbulence_model(
     bad: &dyn Fn(&str, String) -> InputError,
+    dist_in: &dyn Fn(&str, &DistSpec, &Limit) -> Result<Dist, InputError>,
     t: &TurbulenceSpec,
 ) -> Result<TurbulenceModel, InputError> {
-    positive(bad, "turbulence.altitude_m", t.altitude_m)?;
+    limits::ALTITUDE_M.check(t.altitude_m).map_err(|m| bad("turbulence.altitude_m", m))?;
     if let Some(l) = t.length_m {
-        positive(bad, "turbulence.length_m", l)?;
+        limits::LENGTH_M.check(l).map_err(|m| bad("turbulence.length_m", m))?;
     }
-    let d = |key: &str, d: &DistSpec| -> Result<Dist, InputError> {
-        let dist = d.validate().map_err(|e| bad(&format!("turbulence.{key}.{}", e.key), e.message))?;
-        if dist.lower_bound() < 0.0 {
-            return Err(bad(&format!("turbulence.{key}"), "must be >= 0 for every draw".into()));
-        }
-        Ok(dist)
-    };
     let intensity = match (&t.severity, &t.w20_mps, &t.sigma_mps) {
         (Some(s), None, None) => TurbulenceIntensity::Severity(match s {
             SeverityChoice::One(s) => vec![*s],
@@ -672,24 +753,67 @@ fn turbulence_model(
             }
             SeverityChoice::Cycle(v) => v.clone(),
         }),
-        (None, Some(w), None) => TurbulenceIntensity::W20(d("w20_mps", w)?),
-        (None, None, Some(s)) => TurbulenceIntensity::Sigma(d("sigma_mps", s)?),
+        (None, Some(w), None) => TurbulenceIntensity::W20(dist_in("turbulence.w20_mps", w, &limits::SPEED_MPS)?),
+        (None, None, Some(s)) => TurbulenceIntensity::Sigma(dist_in("turbulence.sigma_mps", s, &limits::SPEED_MPS)?),
         _ => return Err(bad("turbulence", "give exactly one of `severity`, `w20_mps` and `sigma_mps`".into())),
     };
     Ok(TurbulenceModel { altitude_m: t.altitude_m, intensity, length_m: t.length_m })
 }
 
-fn positive(bad: &dyn Fn(&str, String) -> InputError, key: &str, v: f64) -> Result<(), InputError> {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(bad(key, format!("must be a finite number > 0, got {v}"))) }
+/// Campaign names become folder names (`results/NAME`, `.NAME.partial`).
+fn check_name(name: &str) -> Result<(), String> {
+    let allowed = "letters, digits, '-', '_' and '.' (not first); it becomes a folder name";
+    if name.is_empty() {
+        return Err(format!("must not be empty; use {allowed}"));
+    }
+    if name.len() > limits::MAX_NAME_CHARS {
+        return Err(format!("is {} bytes long; at most {} ({allowed})", name.len(), limits::MAX_NAME_CHARS));
+    }
+    if let Some(c) = name.chars().find(|c| !(c.is_alphanumeric() || matches!(c, '-' | '_' | '.'))) {
+        return Err(format!("{name:?} contains {c:?}; use {allowed}"));
+    }
+    if name.starts_with('.') {
+        return Err(format!("{name:?} starts with '.'; use {allowed}"));
+    }
+    Ok(())
 }
 
-/// Parses TOML into `T`, turning serde's error into one message with the key
-/// path and the line and column.
+fn check_trials(trials: u64) -> Result<(), String> {
+    if trials == 0 {
+        return Err("must be at least 1".into());
+    }
+    if trials > limits::MAX_TRIALS {
+        return Err(format!("{trials} is more than one campaign runs (at most {})", num(limits::MAX_TRIALS as f64)));
+    }
+    Ok(())
+}
+
+/// The file's bytes as text, or an error at the first invalid byte.
+pub fn utf8<'a>(bytes: &'a [u8], path: &FsPath) -> Result<&'a str, InputError> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let before = String::from_utf8_lossy(&bytes[..at]);
+        let line = crate::error::line_col(&before, at.min(before.len()));
+        InputError::Invalid {
+            file: path.to_path_buf(),
+            key: String::new(),
+            message: format!("is not valid UTF-8 (byte {at}); campaign files are UTF-8 text"),
+            line: Some(line),
+        }
+    })
+}
+
+/// Parses TOML into `T`, turning serde's error into one message with the
+/// innermost key path (including the keys inside tagged tables, see
+/// `tagged`) and the line and column of that key.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, path: &FsPath) -> Result<T, InputError> {
     let de = toml::Deserializer::parse(text).map_err(|e| InputError::syntax(path, text, &e))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let key = e.path().to_string();
+        let outer = e.path().to_string();
+        let outer = if outer == "." { String::new() } else { outer };
         let inner = e.into_inner();
-        InputError::toml(path, text, if key == "." { String::new() } else { key }, &inner)
+        let (inner_path, message) = tagged::split_path(inner.message());
+        let key = tagged::join_path(&outer, inner_path);
+        InputError::toml_at(path, text, key, message, inner.span())
     })
 }
