@@ -97,9 +97,9 @@ fn wrong_type() {
 #[test]
 fn out_of_domain_values() {
     expect_bad("trials0", &with("trials = 3", "trials = 0"), &["trials: must be at least 1"]);
-    expect_bad("dt0", &with("dt_s = 0.01", "dt_s = 0.0"), &["dt_s: must be a finite number > 0"]);
-    expect_bad("dtneg", &with("dt_s = 0.01", "dt_s = -0.01"), &["dt_s: must be a finite number > 0"]);
-    expect_bad("band", &with("band_m = 4.0", "band_m = 0.0"), &["band_m: must be a finite number > 0"]);
+    expect_bad("dt0", &with("dt_s = 0.01", "dt_s = 0.0"), &["dt_s: must be in (0, 1e9] s, got 0"]);
+    expect_bad("dtneg", &with("dt_s = 0.01", "dt_s = -0.01"), &["dt_s: must be in (0, 1e9] s, got -0.01"]);
+    expect_bad("band", &with("band_m = 4.0", "band_m = 0.0"), &["band_m: must be in (0, 1e7] m, got 0"]);
     expect_bad("std", &with("std = 1.0", "std = -1.0"), &["sample.offset_cross_m.std: must be >= 0"]);
     expect_bad(
         "minmax",

@@ -260,6 +260,17 @@ impl DistSpec {
     /// parameter to change.
     pub fn validate_within(&self, limit: &Limit) -> Result<Dist, DistError> {
         let d = self.validate()?;
+        // Truncation bounds are values of the input too, even where the
+        // normal's own reach makes them moot.
+        if let DistSpec::Normal { min, max, .. } = self {
+            for (key, b) in [("min", min), ("max", max)] {
+                if let Some(b) = b
+                    && !limit.contains(*b)
+                {
+                    return Err(err(key, format!("must be {limit}, got {}", num(*b))));
+                }
+            }
+        }
         let (lo, hi) = d.reach();
         if limit.contains(lo) && limit.contains(hi) {
             return Ok(d);
@@ -560,5 +571,11 @@ mod tests {
         // …while e^(1 + 13.75·0.5) ≈ 2631 m/s is beyond it: blamed on sigma.
         assert_eq!(within(DistSpec::Lognormal { mu: 1.0, sigma: 0.5 }, SPEED_MPS).unwrap_err().key, "sigma");
         within(DistSpec::Weibull { scale: 8.0, shape: 2.0 }, SPEED_MPS).unwrap();
+        // A truncation bound outside the range is refused even when the
+        // normal could never reach it.
+        let far = DistSpec::Normal { mean: 5.0, std: 1.0, min: Some(0.0), max: Some(1e308) };
+        let e = within(far, SPEED_MPS).unwrap_err();
+        assert_eq!(e.key, "max");
+        assert!(e.message.contains("got 1e308"), "{}", e.message);
     }
 }
