@@ -356,7 +356,7 @@ fn messages_name_the_innermost_key_and_its_line() {
 fn invalid_utf8_gives_its_line() {
     let tmp = TempDir::new("utf8");
     let file = tmp.path().join("c.toml");
-    let mut bytes = GOOD.replacen("description", "description", 1).into_bytes();
+    let mut bytes = GOOD.clone().into_bytes();
     let at = GOOD.find("[vehicle]").unwrap();
     bytes.splice(at..at, b"# caf\xe9\n".iter().copied());
     std::fs::write(&file, bytes).unwrap();
