@@ -71,7 +71,7 @@ pub fn stored_campaign(table: &TrialsTable) -> Result<Campaign, CliError> {
 fn check_trial(table: &TrialsTable, campaign: &Campaign, trial: u64) -> Result<(), CliError> {
     if trial >= campaign.trials {
         return Err(InputError::Argument(format!(
-            "--trial {trial}: {} has trials 0 to {} (numbered from 0)",
+            "--trial {trial}: {} has no such trial; it holds trials 0 to {} (numbered from 0)",
             table.label.display(),
             campaign.trials - 1
         ))
