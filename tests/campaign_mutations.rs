@@ -8,6 +8,7 @@
 mod common;
 
 use common::*;
+use crosswind_campaign::spec::Campaign;
 use toml::{Table, Value};
 
 /// A key path as crosswind prints it (`law[2].q22`) and the mutated file.
@@ -74,7 +75,15 @@ fn corpus() -> Vec<Mutation> {
     files.sort();
     assert!(files.len() >= 8, "{files:?}");
     for f in files {
-        let table: Table = toml::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+        let text = std::fs::read_to_string(&f).unwrap();
+        let table: Table = toml::from_str(&text).unwrap();
+        // The base is valid, as written and as re-serialised: every refusal
+        // below is the mutation's doing.
+        for t in [text.clone(), toml::to_string(&table).unwrap()] {
+            if let Err(e) = Campaign::from_text(&t, &f) {
+                panic!("{}: the unmutated campaign is refused: {e}", f.display());
+            }
+        }
         let mut all = Vec::new();
         leaves("", &Value::Table(table.clone()), "", &mut all);
         for (key, leaf, v) in all {
