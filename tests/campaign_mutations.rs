@@ -65,6 +65,77 @@ fn replaced(root: &Table, key: &str, new: Value) -> Table {
     }
 }
 
+/// The tables and distributions no shipped campaign uses (airspeed
+/// dynamics, `u_max_mps2`, a re-drawn wind, lognormal, Weibull, constant
+/// and cycle tables, W20 turbulence, every key of `[gust]`), so that the
+/// corpus covers every table of the format.
+const SYNTHETIC: &str = r#"
+name = "synthetic"
+seed = 3
+trials = 4
+duration_s = 20.0
+dt_s = 0.02
+band_m = 4.0
+divergence_limit_m = 800.0
+
+[vehicle]
+airspeed_mps = 20.0
+u_max_mps2 = 6.0
+roll = { time_constant_s = 0.4, bank_limit_deg = 40.0 }
+airspeed_dynamics = { time_constant_s = 1.0, min_mps = 15.0, max_mps = 28.0, command_mps = 21.0 }
+
+[path]
+type = "orbit"
+centre_m = [10.0, -5.0]
+radius_m = 200.0
+direction = "clockwise"
+
+[[law]]
+law = "npfg"
+label = "npfg_default"
+
+[[law]]
+law = "l1"
+preset = "ardupilot"
+air_velocity_fallback = true
+
+[sample]
+wind_speed_mps = { dist = "weibull", scale = 4.0, shape = 2.0 }
+wind_direction_deg = { dist = "normal", mean = 90.0, std = 20.0 }
+wind_direction_reference = "frame"
+offset_cross_m = { dist = "lognormal", mu = 0.5, sigma = 0.3 }
+offset_heading_deg = { dist = "cycle", values = [-10.0, 0.0, 10.0] }
+offset_along_m = { dist = "constant", value = 5.0 }
+
+[gust]
+count = 2
+shape = "ramp_hold"
+amplitude_mps = 2.0
+onset_s = { dist = "uniform", min = 2.0, max = 10.0 }
+duration_s = 3.0
+direction_deg = { dist = "circle" }
+direction_reference = "path"
+
+[turbulence]
+altitude_m = 80.0
+w20_mps = { dist = "weibull", scale = 8.0, shape = 2.0 }
+length_m = 150.0
+
+[wind_schedule]
+type = "redraw"
+period_s = 5.0
+
+[wind_estimate]
+scale = { dist = "normal", mean = 1.0, std = 0.1, min = 0.5, max = 1.5 }
+direction_bias_deg = 10.0
+lag_s = { dist = "lognormal", mu = 0.0, sigma = 0.5 }
+
+[navigation]
+position_sigma_m = { dist = "weibull", scale = 1.0, shape = 3.0 }
+velocity_sigma_mps = { dist = "lognormal", mu = -2.0, sigma = 0.5 }
+correlation_s = 2.0
+"#;
+
 fn corpus() -> Vec<Mutation> {
     let mut out = Vec::new();
     let mut files: Vec<_> = std::fs::read_dir(root().join("campaigns"))
@@ -74,8 +145,10 @@ fn corpus() -> Vec<Mutation> {
         .collect();
     files.sort();
     assert!(files.len() >= 8, "{files:?}");
-    for f in files {
-        let text = std::fs::read_to_string(&f).unwrap();
+    let mut bases: Vec<(std::path::PathBuf, String)> =
+        files.into_iter().map(|f| (f.clone(), std::fs::read_to_string(&f).unwrap())).collect();
+    bases.push((root().join("synthetic.toml"), SYNTHETIC.to_string()));
+    for (f, text) in bases {
         let table: Table = toml::from_str(&text).unwrap();
         // The base is valid, as written and as re-serialised: every refusal
         // below is the mutation's doing.
@@ -122,7 +195,7 @@ fn corpus() -> Vec<Mutation> {
 #[test]
 fn every_mutation_of_every_shipped_campaign_is_refused_clearly() {
     let corpus = corpus();
-    assert!(corpus.len() > 500, "only {} mutations", corpus.len());
+    assert!(corpus.len() > 1300, "only {} mutations", corpus.len());
     let tmp = TempDir::new("mutations");
     let file = tmp.path().join("m.toml");
     let out = tmp.path().join("out");
