@@ -282,7 +282,12 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
     for (trial, group) in by_trial {
         let mut replays = Vec::new();
         for (law, _) in &group {
-            let k = campaign.laws.iter().position(|l| &l.label == law).expect("law of the campaign");
+            let k = campaign.laws.iter().position(|l| &l.label == law).ok_or_else(|| {
+                InputError::Argument(format!(
+                    "{}: has rows of law {law:?}, which its campaign does not define",
+                    trials.label.display()
+                ))
+            })?;
             let mut series = TimeSeries::new(1);
             let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| rt(e.into()))?;
             replays.push(LawReplay { law: law.clone(), metrics, table: metrics, series });
@@ -301,12 +306,12 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
         );
         let _ = writeln!(md, "{}\n", conditions(&campaign, &TrialInputs::draw(&campaign, trial)));
         for f in files.iter().take(2) {
-            let fname = f.file_name().unwrap().to_string_lossy();
+            let fname = f.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
             let _ = writeln!(md, "![{fname}]({fname})\n");
         }
         // The command figure is written too; link it rather than embed.
         if let Some(f) = files.get(2) {
-            let fname = f.file_name().unwrap().to_string_lossy();
+            let fname = f.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
             let _ = writeln!(md, "[command]({fname})\n");
         }
         figures.extend(files);
