@@ -516,8 +516,8 @@ mod tests {
         ];
         for (z, p) in cases {
             // The rounding of z/√2 alone moves erfc by 2x²·ε relative (1e-13
-            // at z = −30); the Numerical Recipes fit this replaces was off by
-            // up to 1.2e-7 absolute, i.e. wholly wrong in these tails.
+            // at z = −30); the Numerical Recipes fit this replaces had a relative
+            // error of up to 1.2e-7, six orders of magnitude above this tolerance.
             let rel = (normal_cdf(z) - p).abs() / p;
             let tol = 4.0 * z * z * f64::EPSILON + 1e-15;
             assert!(rel < tol, "Φ({z}) = {:e}, mpmath says {p:e} (rel {rel:e})", normal_cdf(z));
