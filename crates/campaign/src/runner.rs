@@ -518,7 +518,9 @@ fn run_wave(
                     panic_if_faulty(start..start + count);
                     run_trial_group(campaign, start, count)
                 }))
-                .map_err(|payload| Stop::Panicked(which_trial_panics(campaign, start..start + count, &*payload)))?;
+                .map_err(|payload| Stop::Panicked(which_trial_panics(campaign, start..start + count, &*payload)))?
+                // A sampled value outside what validation allows: a bug, stopped like a panic.
+                .map_err(|e| Stop::Panicked(format!("trials {}..{} failed: {e}", start, start + count)))?;
                 bar.inc(count);
                 Ok(out)
             })

@@ -202,6 +202,16 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
         column: "wind_speed_mps".into(),
         edges: vec![0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 60.0],
     }];
+    // The report bins by wind speed on its own account: say so, rather than
+    // blame a `--by` the user never gave.
+    let columns = super::schema(&trials).map_err(CliError::Runtime)?;
+    if !super::input_columns(&columns).iter().any(|c| c == "wind_speed_mps") {
+        return Err(InputError::Argument(format!(
+            "{}: has no numeric `wind_speed_mps` input column, which the report bins the violation rate by",
+            trials.label.display()
+        ))
+        .into());
+    }
     summarize::validate_bins(&trials, &by)?;
     let mut cols = summarize::needed_columns(&by);
     cols.push("wind_dir_rel_path_deg".into());
@@ -272,9 +282,14 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
     for (trial, group) in by_trial {
         let mut replays = Vec::new();
         for (law, _) in &group {
-            let k = campaign.laws.iter().position(|l| &l.label == law).expect("law of the campaign");
+            let k = campaign.laws.iter().position(|l| &l.label == law).ok_or_else(|| {
+                InputError::Argument(format!(
+                    "{}: has rows of law {law:?}, which its campaign does not define",
+                    trials.label.display()
+                ))
+            })?;
             let mut series = TimeSeries::new(1);
-            let metrics = replay_law(&campaign, trial, k, &mut series);
+            let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| rt(e.into()))?;
             replays.push(LawReplay { law: law.clone(), metrics, table: metrics, series });
         }
         let names: Vec<&str> = group.iter().map(|(l, _)| l.as_str()).collect();
@@ -291,12 +306,12 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
         );
         let _ = writeln!(md, "{}\n", conditions(&campaign, &TrialInputs::draw(&campaign, trial)));
         for f in files.iter().take(2) {
-            let fname = f.file_name().unwrap().to_string_lossy();
+            let fname = f.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
             let _ = writeln!(md, "![{fname}]({fname})\n");
         }
         // The command figure is written too; link it rather than embed.
         if let Some(f) = files.get(2) {
-            let fname = f.file_name().unwrap().to_string_lossy();
+            let fname = f.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
             let _ = writeln!(md, "[command]({fname})\n");
         }
         figures.extend(files);

@@ -1,7 +1,7 @@
 //! `crosswind run`.
 
 use super::count;
-use crate::error::{CliError, InputError};
+use crate::error::CliError;
 use crate::output::summary::format_table;
 use crate::runner::{self, RunOptions};
 use crate::shard::ShardSpec;
@@ -49,10 +49,7 @@ impl RunArgs {
         };
         let mut campaign = Campaign::load(&self.file)?;
         if let Some(n) = self.trials {
-            if n == 0 {
-                return Err(InputError::Argument("--trials: must be at least 1".into()).into());
-            }
-            campaign = campaign.with_trials(n);
+            campaign = campaign.with_trial_argument(n)?;
         }
         for w in &campaign.warnings {
             eprintln!("warning: {w}");

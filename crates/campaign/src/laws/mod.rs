@@ -60,11 +60,28 @@ macro_rules! registry {
         $( pub mod $module; )*
         $( pub use $module::$spec; )*
 
-        /// A `[[law]]` table of a campaign file.
-        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        /// A `[[law]]` table of a campaign file. Read in two steps by
+        /// `spec::tagged` (the `law` key picks the variant, then the
+        /// variant's own table is read) so that errors name the key inside
+        /// the table rather than serde's internals.
+        #[derive(Debug, Clone, PartialEq, Serialize)]
         #[serde(tag = "law")]
         pub enum LawSpec {
-            $( #[serde(rename = $name $(, alias = $alias)*)] $variant($spec), )*
+            $( #[serde(rename = $name)] $variant($spec), )*
+        }
+
+        /// Every accepted `law = "..."` spelling: the names and their aliases.
+        const LAW_SPELLINGS: &[&str] = &[$( $name $(, $alias)* ),*];
+
+        impl<'de> Deserialize<'de> for LawSpec {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let (name, rest) = crate::spec::tagged::split_tag(d, "law", LAW_SPELLINGS)?;
+                $( if name == $name $(|| name == $alias)* {
+                    return Ok(LawSpec::$variant(crate::spec::tagged::inner(rest)?));
+                } )*
+                // split_tag accepts only LAW_SPELLINGS.
+                Err(<D::Error as serde::de::Error>::custom(format!("unknown law {name:?}")))
+            }
         }
 
         /// A built law, dispatched by `match` (no allocation, no virtual call).

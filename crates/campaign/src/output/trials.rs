@@ -323,11 +323,11 @@ mod tests {
         let c = Campaign::load(&path).unwrap().with_trials(trials);
         let mut t = TableBuilder::new(&c);
         for k in 0..trials {
-            t.push(&c, &run_trial(&c, k));
+            t.push(&c, &run_trial(&c, k).unwrap());
         }
         let first = t.take_frame().unwrap();
         // A second block has the same columns (the optional ones survive take_frame).
-        t.push(&c, &run_trial(&c, trials));
+        t.push(&c, &run_trial(&c, trials).unwrap());
         let second = t.take_frame().unwrap();
         assert_eq!(first.get_column_names(), second.get_column_names());
         first
@@ -385,7 +385,7 @@ mod tests {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/ci-smoke.toml");
         let c = Campaign::load(&path).unwrap().with_trials(4);
         let mut t = TableBuilder::new(&c);
-        let results: Vec<_> = (0..4).map(|k| run_trial(&c, k)).collect();
+        let results: Vec<_> = (0..4).map(|k| run_trial(&c, k).unwrap()).collect();
         for r in &results {
             t.push(&c, r);
         }
@@ -394,8 +394,13 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("trials.parquet");
         crate::output::write_frame_atomic(&file, &mut df).unwrap();
-        let table =
-            crate::analysis::TrialsTable { dir: dir.clone(), files: vec![file.clone()], label: file, sharded: None };
+        let table = crate::analysis::TrialsTable {
+            dir: dir.clone(),
+            files: vec![file.clone()],
+            label: file,
+            sharded: None,
+            footer: None,
+        };
         for (k, r) in results.iter().enumerate() {
             let rows = crate::analysis::replay::table_rows(&table, k as u64).unwrap();
             assert_eq!(rows.len(), c.laws.len());
