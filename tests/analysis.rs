@@ -451,8 +451,7 @@ fn constructed_table(dir: &Path) -> DataFrame {
         ],
     )
     .unwrap();
-    std::fs::create_dir_all(dir).unwrap();
-    ParquetWriter::new(File::create(dir.join("trials.parquet")).unwrap()).finish(&mut df).unwrap();
+    write_constructed_result(dir, &mut df, N);
     df
 }
 

@@ -202,8 +202,7 @@ fn gate_table(dir: &Path) {
         ],
     )
     .unwrap();
-    std::fs::create_dir_all(dir).unwrap();
-    ParquetWriter::new(std::fs::File::create(dir.join("trials.parquet")).unwrap()).finish(&mut df).unwrap();
+    write_constructed_result(dir, &mut df, 100);
 }
 
 /// Upper end of the two-sided 95 % Clopper–Pearson interval for 11 of 100, from SciPy 1.17.1:

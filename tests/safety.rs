@@ -382,17 +382,18 @@ fn a_second_ctrl_c_exits_at_once_and_leaves_a_resumable_run() {
 #[test]
 fn a_huge_run_stops_within_seconds_of_sigterm() {
     let tmp = TempDir::new("huge");
-    // Slow trials: one 4096-trial wave takes far longer than the test waits.
+    // Slow trials: one 4096-trial wave takes far longer than the test waits;
+    // 10^12 trials, the most a campaign may have.
     let file = write(tmp.path(), "c.toml", &campaign(7, 10, 600.0));
     let out = tmp.path().join("out");
-    let child = spawn(&run_args(&file, &out, &["--trials", "1099511627776", "--threads", "1"]), &[]);
+    let child = spawn(&run_args(&file, &out, &["--trials", "1000000000000", "--threads", "1"]), &[]);
     wait_until("the partial folder", Duration::from_secs(10), || partial_of(&out).join("_run.json").exists());
     std::thread::sleep(Duration::from_millis(300));
     signal(&child, "-TERM");
     let (o, took) = finish(child, Duration::from_secs(30));
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     assert!(took < Duration::from_secs(5), "SIGTERM took {took:?}");
-    assert!(stderr(&o).contains("0 of 268435456 waves"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("0 of 244140625 waves"), "{}", stderr(&o));
     assert_eq!(saved_waves(&partial_of(&out)), 0, "a stopped wave is not written");
 }
 

@@ -131,3 +131,42 @@ pub fn assert_well_formed_xml(text: &str, what: &str) {
     assert!(stack.is_empty(), "{what}: unclosed elements {stack:?}");
     assert_eq!(roots, 1, "{what}: expected one root element");
 }
+
+/// Writes a hand-made trials table as a result directory the analysis
+/// commands accept: `trials.parquet` with crosswind's footer (campaign text,
+/// trial count, laws) beside a matching `campaign.toml`. The table's laws
+/// must be labelled "a" and "b" (AOGL and NLGL in the campaign); metric
+/// columns it lacks are added as zeros (or nulls) of their type.
+pub fn write_constructed_result(dir: &Path, df: &mut polars::prelude::DataFrame, trials: usize) {
+    use crosswind_campaign::analysis::METRICS;
+    use crosswind_sim::metrics::MetricType;
+    use polars::io::parquet::write::KeyValueMetadata;
+    use polars::prelude::*;
+    let rows = df.height();
+    for m in METRICS {
+        if df.column(m.name).is_ok() {
+            continue;
+        }
+        let filler = match m.ty {
+            MetricType::U32 => Column::new(m.name.into(), vec![0u32; rows]),
+            MetricType::OptionF64 => Column::new(m.name.into(), vec![None::<f64>; rows]),
+            MetricType::F64 => Column::new(m.name.into(), vec![0.0f64; rows]),
+            MetricType::Status => Column::new(m.name.into(), vec!["ok"; rows]),
+        };
+        df.with_column(filler).unwrap();
+    }
+    std::fs::create_dir_all(dir).unwrap();
+    let campaign = line_campaign("constructed", 1, trials as u64, 0.0, "")
+        .replace("law = \"aogl\"\n", "law = \"aogl\"\nlabel = \"a\"\n")
+        .replace("law = \"nlgl\"\n", "law = \"nlgl\"\nlabel = \"b\"\n");
+    std::fs::write(dir.join("campaign.toml"), &campaign).unwrap();
+    let footer = KeyValueMetadata::from_static(vec![
+        ("crosswind.campaign_toml".to_string(), campaign),
+        ("crosswind.trials".to_string(), trials.to_string()),
+        ("crosswind.laws".to_string(), r#"["a","b"]"#.to_string()),
+    ]);
+    ParquetWriter::new(std::fs::File::create(dir.join("trials.parquet")).unwrap())
+        .with_key_value_metadata(Some(footer))
+        .finish(df)
+        .unwrap();
+}
