@@ -148,9 +148,12 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// Anything that stops a command.
+/// Anything that stops a command (`run`, `merge`, `summarize`, ...): the
+/// library functions behind the commands return it, `main` prints it and
+/// exits with [`CommandError::exit_code`]. Not tied to the CLI: the same
+/// functions are called from tests and could be from another front end.
 #[derive(Debug, Error)]
-pub enum CliError {
+pub enum CommandError {
     /// Exit status 2.
     #[error(transparent)]
     Input(#[from] InputError),
@@ -165,12 +168,12 @@ pub enum CliError {
     Interrupted(String),
 }
 
-impl CliError {
+impl CommandError {
     pub fn exit_code(&self) -> i32 {
         match self {
-            CliError::Input(_) => 2,
-            CliError::Runtime(_) | CliError::Failed(_) => 1,
-            CliError::Interrupted(_) => 130,
+            CommandError::Input(_) => 2,
+            CommandError::Runtime(_) | CommandError::Failed(_) => 1,
+            CommandError::Interrupted(_) => 130,
         }
     }
 }

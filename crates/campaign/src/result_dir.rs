@@ -27,7 +27,7 @@
 //! (removing it would need a moment of exclusive hold, in which a sibling
 //! shard starting would be refused).
 
-use crate::error::{CliError, InputError};
+use crate::error::{CommandError, InputError};
 use crate::fsio::{self, FNV1A64_BASIS, fnv1a64_update};
 use crate::lock::{self, Held, LockError, Mode};
 use crate::output::parts::{self, PartSource, campaign_hash, verify_part, write_merged};
@@ -51,12 +51,12 @@ pub const PARTS_DIR: &str = "parts";
 /// Inside a partial folder: the finished result, before its rename.
 pub const STAGE_DIR: &str = "result";
 
-fn io(e: impl Into<anyhow::Error>) -> CliError {
-    CliError::Runtime(e.into())
+fn io(e: impl Into<anyhow::Error>) -> CommandError {
+    CommandError::Runtime(e.into())
 }
 
-fn bad(msg: String) -> CliError {
-    CliError::Input(InputError::Argument(msg))
+fn bad(msg: String) -> CommandError {
+    CommandError::Input(InputError::Argument(msg))
 }
 
 /// The part file of the wave starting at trial `start`.
@@ -71,7 +71,7 @@ pub fn wave_start_of(file_name: &str) -> Option<u64> {
 
 /// `.NAME.partial` beside `target` (its parent created if absent); for a
 /// shard, `.shard=K.partial` inside the sharded result.
-pub fn partial_dir(target: &Path, shard: Option<ShardSpec>) -> Result<PathBuf, CliError> {
+pub fn partial_dir(target: &Path, shard: Option<ShardSpec>) -> Result<PathBuf, CommandError> {
     let parent = fsio::parent_of(target);
     std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display())).map_err(io)?;
     let name = match shard {
@@ -81,7 +81,7 @@ pub fn partial_dir(target: &Path, shard: Option<ShardSpec>) -> Result<PathBuf, C
     Ok(parent.join(format!(".{name}.partial")))
 }
 
-fn folder_name(target: &Path) -> Result<String, CliError> {
+fn folder_name(target: &Path) -> Result<String, CommandError> {
     Ok(target
         .file_name()
         .ok_or_else(|| InputError::Argument(format!("--out {}: not a directory name", target.display())))?
@@ -173,7 +173,7 @@ impl RunInfo {
 }
 
 /// `.NAME.lock` beside the result `out_dir`.
-pub fn result_lock_path(out_dir: &Path) -> Result<PathBuf, CliError> {
+pub fn result_lock_path(out_dir: &Path) -> Result<PathBuf, CommandError> {
     Ok(fsio::parent_of(out_dir).join(format!(".{}.lock", folder_name(out_dir)?)))
 }
 
@@ -185,14 +185,14 @@ pub type MaybeHeld = Option<Held>;
 /// warning: refusing would make crosswind unusable there (Lustre mounts
 /// often lack `flock`), and the other checks (`_run.json`, manifests,
 /// checksums) still hold.
-fn unsupported(e: LockError) -> Result<MaybeHeld, CliError> {
+fn unsupported(e: LockError) -> Result<MaybeHeld, CommandError> {
     eprintln!("warning: {e}; running without a lock: do not start two runs into this result");
     Ok(None)
 }
 
 /// Takes the result's lock (see the module doc); refuses at once, naming
 /// the holder, if another process has it.
-pub fn lock_result(out_dir: &Path, mode: Mode) -> Result<MaybeHeld, CliError> {
+pub fn lock_result(out_dir: &Path, mode: Mode) -> Result<MaybeHeld, CommandError> {
     let path = result_lock_path(out_dir)?;
     let parent = fsio::parent_of(&path);
     std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display())).map_err(io)?;
@@ -213,7 +213,7 @@ pub fn lock_result(out_dir: &Path, mode: Mode) -> Result<MaybeHeld, CliError> {
 }
 
 /// Takes shard `shard`'s own lock in the sharded result `dir`.
-pub fn lock_shard(dir: &Path, shard: ShardSpec) -> Result<MaybeHeld, CliError> {
+pub fn lock_shard(dir: &Path, shard: ShardSpec) -> Result<MaybeHeld, CommandError> {
     let path = dir.join(format!(".{}.lock", shard.dir_name()));
     match lock::try_lock(&path, Mode::Exclusive) {
         Ok(h) => Ok(Some(h)),
@@ -248,7 +248,7 @@ pub enum Claim {
 /// know that every shard is being replaced, and a folder whose shards
 /// disagree is never left behind. Only a folder with no finished foreign
 /// shard can be taken over with `--force` ([`Claim::Foreign`]).
-pub fn claim_sharded(dir: &Path, campaign: &Campaign, force: bool) -> Result<Claim, CliError> {
+pub fn claim_sharded(dir: &Path, campaign: &Campaign, force: bool) -> Result<Claim, CommandError> {
     let info = RunInfo::of(campaign);
     let run_path = dir.join(RUN_FILE);
     loop {
@@ -323,7 +323,7 @@ fn finished_shards(dir: &Path) -> anyhow::Result<Vec<(u64, PathBuf)>> {
 /// `campaign`: removes the old campaign's partial shards and merged tables,
 /// then writes `_run.json` and `_campaign.toml`. Call only while holding the
 /// result's lock exclusively (no shard run is in flight).
-pub fn take_over_sharded(dir: &Path, campaign: &Campaign) -> Result<(), CliError> {
+pub fn take_over_sharded(dir: &Path, campaign: &Campaign) -> Result<(), CommandError> {
     for entry in std::fs::read_dir(dir).map_err(io)? {
         let entry = entry.map_err(io)?;
         let name = entry.file_name().to_string_lossy().into_owned();
@@ -385,7 +385,7 @@ pub struct VerifiedShards {
 /// status 2) naming the shard. `crosswind merge` and the analysis commands
 /// (which read an unmerged sharded directory directly) both go through here,
 /// so they accept and refuse exactly the same directories.
-pub fn verify_shards(dir: &Path) -> Result<VerifiedShards, CliError> {
+pub fn verify_shards(dir: &Path) -> Result<VerifiedShards, CommandError> {
     let campaign_path = dir.join(SHARDED_CAMPAIGN_FILE);
     let text = std::fs::read_to_string(&campaign_path)
         .map_err(|_| bad(format!("{}: not a sharded result (no {SHARDED_CAMPAIGN_FILE})", dir.display())))?;
@@ -439,7 +439,7 @@ pub fn verify_shards(dir: &Path) -> Result<VerifiedShards, CliError> {
 /// `summary.parquet` and `campaign.toml` beside the shards (each durably),
 /// holding the result's lock exclusively: no shard can be rewritten while
 /// it merges.
-pub fn merge(dir: &Path) -> Result<MergeReport, CliError> {
+pub fn merge(dir: &Path) -> Result<MergeReport, CommandError> {
     if !dir.is_dir() {
         return Err(bad(format!("{}: no such directory", dir.display())));
     }

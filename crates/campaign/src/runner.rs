@@ -28,7 +28,7 @@
 //! `failed`, and `--resume` refuses it (it would meet the same panic): a
 //! crash never leaves a partial run that silently resumes.
 
-use crate::error::{CliError, InputError};
+use crate::error::{CommandError, InputError};
 use crate::fsio;
 use crate::lock::Mode;
 use crate::output::parts::{PartProblem, PartSource, WAVE_TRIALS, finish_part, verify_part, write_merged};
@@ -113,8 +113,8 @@ fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::Relaxed)
 }
 
-fn io(e: impl Into<anyhow::Error>) -> CliError {
-    CliError::Runtime(e.into())
+fn io(e: impl Into<anyhow::Error>) -> CommandError {
+    CommandError::Runtime(e.into())
 }
 
 /// Faults injected by the end-to-end tests through `CROSSWIND_FAULT`, at
@@ -159,7 +159,7 @@ fn panic_if_faulty(trials: Range<u64>) {
 }
 
 /// Runs a campaign (or one shard of it) into its result directory.
-pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<RunReport, CliError> {
+pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<RunReport, CommandError> {
     if let Some(0) = opts.threads {
         return Err(InputError::Argument("--threads: must be at least 1".into()).into());
     }
@@ -170,8 +170,8 @@ pub fn run(campaign: &Campaign, opts: &RunOptions) -> Result<RunReport, CliError
     }
 }
 
-fn run_whole(campaign: &Campaign, opts: &RunOptions, out_dir: PathBuf) -> Result<RunReport, CliError> {
-    let exists = || -> Result<(), CliError> {
+fn run_whole(campaign: &Campaign, opts: &RunOptions, out_dir: PathBuf) -> Result<RunReport, CommandError> {
+    let exists = || -> Result<(), CommandError> {
         if out_dir.exists() && !opts.force {
             let hint = if opts.resume { "it is already complete (nothing to resume); " } else { "" };
             return Err(InputError::Argument(format!(
@@ -222,7 +222,7 @@ fn run_shard(
     opts: &RunOptions,
     out_dir: PathBuf,
     shard: ShardSpec,
-) -> Result<RunReport, CliError> {
+) -> Result<RunReport, CommandError> {
     std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display())).map_err(io)?;
     // Shared: shards of one result run side by side, never beside a single
     // run into the same folder or its merge. Then this shard's own lock.
@@ -301,7 +301,7 @@ fn run_shard(
 /// differs — its work would be thrown away — unless `--force` is given.
 /// Without `--resume` a partial folder is discarded: the lock guarantees
 /// that no other process is working in it.
-fn prepare_partial(campaign: &Campaign, opts: &RunOptions, dir: &Path) -> Result<(), CliError> {
+fn prepare_partial(campaign: &Campaign, opts: &RunOptions, dir: &Path) -> Result<(), CommandError> {
     let info = RunInfo::of(campaign);
     if dir.exists() {
         let keep = match (opts.resume, RunInfo::read(&dir.join(RUN_FILE))) {
@@ -339,7 +339,7 @@ fn prepare_partial(campaign: &Campaign, opts: &RunOptions, dir: &Path) -> Result
 }
 
 /// `DIR/result`, emptied (a crash may have left a half-assembled one).
-fn fresh_stage(partial: &Path) -> Result<PathBuf, CliError> {
+fn fresh_stage(partial: &Path) -> Result<PathBuf, CommandError> {
     let stage = partial.join(STAGE_DIR);
     if stage.exists() {
         std::fs::remove_dir_all(&stage).with_context(|| format!("removing {}", stage.display())).map_err(io)?;
@@ -350,7 +350,7 @@ fn fresh_stage(partial: &Path) -> Result<PathBuf, CliError> {
 
 /// Removes a partial folder whose result is in place: `_run.json` first, so
 /// that a crash half-way leaves nothing that claims to be resumable.
-fn discard_partial(partial: &Path) -> Result<(), CliError> {
+fn discard_partial(partial: &Path) -> Result<(), CommandError> {
     fsio::remove_if_present(&partial.join(RUN_FILE)).map_err(io)?;
     std::fs::remove_dir_all(partial).with_context(|| format!("removing {}", partial.display())).map_err(io)
 }
@@ -399,7 +399,7 @@ fn run_waves(
     dir: &Path,
     range: Range<u64>,
     shard: Option<ShardSpec>,
-) -> Result<Waves, CliError> {
+) -> Result<Waves, CommandError> {
     let parts_dir = dir.join(PARTS_DIR);
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = opts.threads {
@@ -477,7 +477,7 @@ fn run_waves(
     let written = written.map_err(io)?;
     match stop {
         None => Ok(Waves { threads, resumed }),
-        Some(Stop::Interrupted) => Err(CliError::Interrupted(format!(
+        Some(Stop::Interrupted) => Err(CommandError::Interrupted(format!(
             "interrupted: {} of {} waves of {WAVE_TRIALS} trials are saved in {}; run the same command with --resume to continue",
             resumed_waves + written,
             wave_count(range),
@@ -488,7 +488,7 @@ fn run_waves(
             let mut info = RunInfo::of(campaign);
             info.failed = Some(what.clone());
             info.write(&dir.join(RUN_FILE)).map_err(io)?;
-            Err(CliError::Runtime(anyhow!(
+            Err(CommandError::Runtime(anyhow!(
                 "{what}; the run is stopped ({} is kept for inspection, marked as failed: --resume will not continue it)",
                 dir.display()
             )))

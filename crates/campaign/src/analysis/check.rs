@@ -25,7 +25,7 @@
 
 use super::summarize::group_stats;
 use super::{LawRows, TrialsTable, load, numeric_columns, schema};
-use crate::error::{CliError, InputError};
+use crate::error::{CommandError, InputError};
 use crate::spec::parse_toml;
 use crate::stats::{exact_mean, has_nan, quantile_linear, sorted};
 use serde::Deserialize;
@@ -323,11 +323,11 @@ pub fn evaluate(gate: &Gate, rows: &LawRows) -> GateResult {
 
 /// `crosswind check`: evaluates every gate; the caller prints the lines and
 /// exits 1 if any failed.
-pub fn run(dir: &Path, thresholds: &Path) -> Result<Vec<GateResult>, CliError> {
+pub fn run(dir: &Path, thresholds: &Path) -> Result<Vec<GateResult>, CommandError> {
     let trials = TrialsTable::open(dir)?;
-    let schema = schema(&trials).map_err(CliError::Runtime)?;
+    let schema = schema(&trials).map_err(CommandError::Runtime)?;
     let columns = numeric_columns(&schema);
-    let laws_df = load(&trials, &[]).map_err(CliError::Runtime)?;
+    let laws_df = load(&trials, &[]).map_err(CommandError::Runtime)?;
     let laws: Vec<String> = laws_df.iter().map(|l| l.law.clone()).collect();
     let gates = load_gates(thresholds, &columns, &laws)?;
     let mut needed: Vec<String> = crate::output::summary::SUMMARY_METRICS.map(String::from).to_vec();
@@ -339,12 +339,12 @@ pub fn run(dir: &Path, thresholds: &Path) -> Result<Vec<GateResult>, CliError> {
     }
     needed.sort();
     needed.dedup();
-    let rows = load(&trials, &needed).map_err(CliError::Runtime)?;
+    let rows = load(&trials, &needed).map_err(CommandError::Runtime)?;
     gates
         .iter()
         .map(|g| match rows.iter().find(|r| r.law == g.law) {
             Some(r) => Ok(evaluate(g, r)),
-            None => Err(CliError::Runtime(anyhow::anyhow!(
+            None => Err(CommandError::Runtime(anyhow::anyhow!(
                 "{}: law {} vanished while reading",
                 trials.label.display(),
                 g.law

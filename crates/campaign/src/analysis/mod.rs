@@ -12,7 +12,7 @@ pub mod replay;
 pub mod report;
 pub mod summarize;
 
-use crate::error::{CliError, InputError};
+use crate::error::{CommandError, InputError};
 use crate::output::meta;
 use crate::result_dir::{CAMPAIGN_FILE, SHARDED_CAMPAIGN_FILE, TRIALS_FILE, verify_shards};
 use crate::spec::Campaign;
@@ -106,7 +106,7 @@ impl TrialsTable {
     /// sharded, every shard's part after the same checks as `crosswind merge`
     /// ([`verify_shards`]: a missing, foreign or truncated shard is an input
     /// error naming it); else an input error.
-    pub fn open(dir: &Path) -> Result<Self, CliError> {
+    pub fn open(dir: &Path) -> Result<Self, CommandError> {
         let merged = dir.join(TRIALS_FILE);
         if merged.is_file() {
             let footer = Footer::read(&merged)?;
@@ -157,7 +157,7 @@ impl TrialsTable {
 
     /// Every column the analysis commands read must be there (a table of
     /// another program that happens to carry crosswind's footer keys).
-    fn check_columns(&self) -> Result<(), CliError> {
+    fn check_columns(&self) -> Result<(), CommandError> {
         let cols = schema(self).map_err(|e| InputError::Argument(format!("{e:#}")))?;
         let has = |c: &str| cols.iter().any(|(n, _)| n == c);
         let required = ["trial", "law", "status"].into_iter().chain(METRICS.iter().map(|m| m.name));

@@ -4,7 +4,7 @@
 //! (`DIR/replay/trial-N.parquet`) and SVG figures.
 
 use super::TrialsTable;
-use crate::error::{CliError, InputError};
+use crate::error::{CommandError, InputError};
 use crate::plot::{self, Chart, GREY, PALETTE, Series};
 use crate::result_dir::CAMPAIGN_FILE;
 use crate::spec::Campaign;
@@ -42,7 +42,7 @@ pub fn metric_bits(m: &TrialMetrics) -> Vec<u64> {
 /// single or merged run; for a sharded directory, the campaign its shards
 /// were just verified against (`_campaign.toml` with `_run.json`'s trial
 /// count), so it is neither read nor checked twice.
-pub fn stored_campaign(table: &TrialsTable) -> Result<Campaign, CliError> {
+pub fn stored_campaign(table: &TrialsTable) -> Result<Campaign, CommandError> {
     match (&table.sharded, &table.footer) {
         (Some(c), _) => Ok(c.clone()),
         // `TrialsTable::open` checked that campaign.toml is the footer's
@@ -55,7 +55,7 @@ pub fn stored_campaign(table: &TrialsTable) -> Result<Campaign, CliError> {
 }
 
 /// The trial indices a table holds: 0 .. trials (the campaign's count).
-fn check_trial(table: &TrialsTable, campaign: &Campaign, trial: u64) -> Result<(), CliError> {
+fn check_trial(table: &TrialsTable, campaign: &Campaign, trial: u64) -> Result<(), CommandError> {
     if trial >= campaign.trials {
         return Err(InputError::Argument(format!(
             "--trial {trial}: {} has no such trial; it holds trials 0 to {} (numbered from 0)",
@@ -111,13 +111,13 @@ pub fn table_rows(trials: &TrialsTable, trial: u64) -> anyhow::Result<Vec<(Strin
 }
 
 /// Re-flies trial `trial` for the law `law` (or every law).
-pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Vec<LawReplay>), CliError> {
+pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Vec<LawReplay>), CommandError> {
     let trials = TrialsTable::open(dir)?;
     let campaign = stored_campaign(&trials)?;
     // Before any query: polars would take a trial beyond i64 as an i128
     // literal and fail inside the scan.
     check_trial(&trials, &campaign, trial)?;
-    let rows = table_rows(&trials, trial).map_err(CliError::Runtime)?;
+    let rows = table_rows(&trials, trial).map_err(CommandError::Runtime)?;
     if rows.is_empty() {
         return Err(InputError::Argument(format!(
             "--trial {trial}: {} has no such trial (trials are numbered from 0)",
@@ -142,9 +142,9 @@ pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Ve
             .iter()
             .find(|(l, _)| *l == entry.label)
             .map(|(_, m)| *m)
-            .ok_or_else(|| CliError::Failed(format!("trial {trial} has no row for law {}", entry.label)))?;
+            .ok_or_else(|| CommandError::Failed(format!("trial {trial} has no row for law {}", entry.label)))?;
         let mut series = TimeSeries::new(1);
-        let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| CliError::Runtime(e.into()))?;
+        let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| CommandError::Runtime(e.into()))?;
         out.push(LawReplay { law: entry.label.clone(), metrics, table, series });
     }
     Ok((campaign, out))
@@ -289,15 +289,17 @@ pub fn draw_figures(
 
 /// `crosswind replay`: re-flies, writes `DIR/replay/trial-N.parquet` and the
 /// figures, and fails (exit 1) if any metric differs from the table.
-pub fn run(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Vec<LawReplay>, Vec<PathBuf>), CliError> {
+pub fn run(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Vec<LawReplay>, Vec<PathBuf>), CommandError> {
     let (campaign, replays) = replay(dir, trial, law)?;
     let out = dir.join("replay");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display())).map_err(CliError::Runtime)?;
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("creating {}", out.display()))
+        .map_err(CommandError::Runtime)?;
     let stem = format!("trial-{trial}");
     let pq = out.join(format!("{stem}.parquet"));
-    write_series(&pq, &replays).map_err(CliError::Runtime)?;
+    write_series(&pq, &replays).map_err(CommandError::Runtime)?;
     let mut files = vec![pq];
     let title = format!("{} trial {trial}", campaign.name);
-    files.extend(draw_figures(&out, &stem, &title, &campaign, &replays).map_err(CliError::Runtime)?);
+    files.extend(draw_figures(&out, &stem, &title, &campaign, &replays).map_err(CommandError::Runtime)?);
     Ok((replays, files))
 }

@@ -6,7 +6,7 @@
 use super::replay::{self, LawReplay, law_color, stored_campaign};
 use super::summarize::{self, BinSpec, Summary, format_tables};
 use super::{LawRows, TrialsTable, load};
-use crate::error::{CliError, InputError};
+use crate::error::{CommandError, InputError};
 use crate::plot::{self, Chart, Series};
 use crate::sampling::TrialInputs;
 use crate::stats::{clopper_pearson, quantile_linear};
@@ -190,7 +190,7 @@ fn md_tables(s: &Summary) -> String {
 }
 
 /// `crosswind report`.
-pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
+pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CommandError> {
     let trials = TrialsTable::open(dir)?;
     let campaign = stored_campaign(&trials)?;
     let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| campaign.name.clone());
@@ -204,7 +204,7 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
     }];
     // The report bins by wind speed on its own account: say so, rather than
     // blame a `--by` the user never gave.
-    let columns = super::schema(&trials).map_err(CliError::Runtime)?;
+    let columns = super::schema(&trials).map_err(CommandError::Runtime)?;
     if !super::input_columns(&columns).iter().any(|c| c == "wind_speed_mps") {
         return Err(InputError::Argument(format!(
             "{}: has no numeric `wind_speed_mps` input column, which the report bins the violation rate by",
@@ -215,13 +215,13 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CliError> {
     summarize::validate_bins(&trials, &by)?;
     let mut cols = summarize::needed_columns(&by);
     cols.push("wind_dir_rel_path_deg".into());
-    let laws = load(&trials, &cols).map_err(CliError::Runtime)?;
+    let laws = load(&trials, &cols).map_err(CommandError::Runtime)?;
     let mut s = summarize::summarize_rows(&laws, &by);
     // Only the wind bins that hold trials.
     s.groups.retain(|g| g.by.is_none() || g.trials > 0);
     s.notes.retain(|n| !n.contains("are in no bin"));
 
-    let rt = |e: anyhow::Error| CliError::Runtime(e);
+    let rt = |e: anyhow::Error| CommandError::Runtime(e);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display())).map_err(rt)?;
     let mut figures = Vec::new();
     let fig = |f: &str| out.join(f);

@@ -13,7 +13,7 @@
 //! left out, so the bins' trial counts need not add up to the law's.
 
 use super::{LawRows, TrialsTable, input_columns, load, schema};
-use crate::error::{CliError, InputError};
+use crate::error::{CommandError, InputError};
 pub use crate::output::summary::{CONFIDENCE, Estimate, LawSummary, WILKS_BETA, WILKS_GAMMA};
 use crate::output::summary::{SUMMARY_METRICS, write_summary};
 use crate::result_dir::SUMMARY_FILE;
@@ -140,8 +140,8 @@ pub fn needed_columns(by: &[BinSpec]) -> Vec<String> {
 }
 
 /// Checks `--by` columns against the table's input columns.
-pub fn validate_bins(trials: &TrialsTable, by: &[BinSpec]) -> Result<(), CliError> {
-    let schema = schema(trials).map_err(CliError::Runtime)?;
+pub fn validate_bins(trials: &TrialsTable, by: &[BinSpec]) -> Result<(), CommandError> {
+    let schema = schema(trials).map_err(CommandError::Runtime)?;
     let inputs = input_columns(&schema);
     for b in by {
         if !inputs.contains(&b.column) {
@@ -158,10 +158,10 @@ pub fn validate_bins(trials: &TrialsTable, by: &[BinSpec]) -> Result<(), CliErro
 }
 
 /// Computes the whole summary of a result directory.
-pub fn summarize_dir(dir: &Path, by: &[BinSpec]) -> Result<(Summary, Vec<LawRows>), CliError> {
+pub fn summarize_dir(dir: &Path, by: &[BinSpec]) -> Result<(Summary, Vec<LawRows>), CommandError> {
     let trials = TrialsTable::open(dir)?;
     validate_bins(&trials, by)?;
-    let laws = load(&trials, &needed_columns(by)).map_err(CliError::Runtime)?;
+    let laws = load(&trials, &needed_columns(by)).map_err(CommandError::Runtime)?;
     Ok((summarize_rows(&laws, by), laws))
 }
 
@@ -346,12 +346,12 @@ pub fn format_tables(s: &Summary) -> String {
 /// writes JSON when asked. JSON has no infinity or NaN, so serde_json writes
 /// them as `null` (e.g. the +∞ maximum of a law with a non-finite diverged
 /// trial); `summary.parquet` keeps them.
-pub fn run(dir: &Path, by: &[BinSpec], json: Option<&Path>) -> Result<Summary, CliError> {
+pub fn run(dir: &Path, by: &[BinSpec], json: Option<&Path>) -> Result<Summary, CommandError> {
     let (s, _) = summarize_dir(dir, by)?;
-    let text = serde_json::to_string_pretty(&s).map_err(|e| CliError::Runtime(e.into()))?;
-    write_summary(&dir.join(SUMMARY_FILE), &s.groups).map_err(CliError::Runtime)?;
+    let text = serde_json::to_string_pretty(&s).map_err(|e| CommandError::Runtime(e.into()))?;
+    write_summary(&dir.join(SUMMARY_FILE), &s.groups).map_err(CommandError::Runtime)?;
     if let Some(j) = json {
-        std::fs::write(j, text).with_context(|| format!("writing {}", j.display())).map_err(CliError::Runtime)?;
+        std::fs::write(j, text).with_context(|| format!("writing {}", j.display())).map_err(CommandError::Runtime)?;
     }
     Ok(s)
 }

@@ -1,7 +1,7 @@
 //! The analysis commands: `summarize`, `replay`, `check`, `report`.
 
 use crate::analysis::summarize::{self, BinSpec};
-use crate::error::CliError;
+use crate::error::CommandError;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -18,7 +18,7 @@ pub struct SummarizeArgs {
 }
 
 impl SummarizeArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let by = self.by.iter().map(|b| BinSpec::parse(b)).collect::<Result<Vec<_>, _>>()?;
         let s = summarize::run(&self.dir, &by, self.json.as_deref())?;
         print!("{}", summarize::format_tables(&s));
@@ -39,7 +39,7 @@ pub struct ReplayArgs {
 }
 
 impl ReplayArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let (replays, files) = crate::analysis::replay::run(&self.dir, self.trial, self.law.as_deref())?;
         let mut differ = Vec::new();
         for r in &replays {
@@ -60,7 +60,7 @@ impl ReplayArgs {
             println!("wrote {}", f.display());
         }
         if !differ.is_empty() {
-            return Err(CliError::Failed(format!(
+            return Err(CommandError::Failed(format!(
                 "replay of trial {} differs from trials.parquet for {}",
                 self.trial,
                 differ.join(", ")
@@ -80,7 +80,7 @@ pub struct CheckArgs {
 }
 
 impl CheckArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let results = crate::analysis::check::run(&self.dir, &self.thresholds)?;
         for r in &results {
             println!("{}", r.line());
@@ -88,7 +88,7 @@ impl CheckArgs {
         let failed = results.iter().filter(|r| !r.pass).count();
         println!("{} of {} gates passed", results.len() - failed, results.len());
         if failed > 0 {
-            return Err(CliError::Failed(format!("{failed} of {} gates failed", results.len())));
+            return Err(CommandError::Failed(format!("{failed} of {} gates failed", results.len())));
         }
         Ok(())
     }
@@ -104,7 +104,7 @@ pub struct ReportArgs {
 }
 
 impl ReportArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let files = crate::analysis::report::run(&self.dir, self.out.as_deref())?;
         println!("report: {} ({} figures)", files.markdown.display(), files.figures.len());
         Ok(())

@@ -1,6 +1,6 @@
 //! `crosswind laws`.
 
-use crate::error::CliError;
+use crate::error::CommandError;
 use clap::Args;
 
 #[derive(Debug, Args)]
@@ -11,10 +11,10 @@ pub struct LawsArgs {
 }
 
 impl LawsArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let docs = crate::law_catalog::catalog();
         if self.json {
-            println!("{}", serde_json::to_string_pretty(&docs).map_err(|e| CliError::Runtime(e.into()))?);
+            println!("{}", serde_json::to_string_pretty(&docs).map_err(|e| CommandError::Runtime(e.into()))?);
         } else {
             print!("{}", crate::law_catalog::format_text(&docs));
         }

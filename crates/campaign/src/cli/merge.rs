@@ -1,7 +1,7 @@
 //! `crosswind merge`.
 
 use super::count;
-use crate::error::CliError;
+use crate::error::CommandError;
 use crate::output::summary::format_table;
 use crate::result_dir;
 use clap::Args;
@@ -14,7 +14,7 @@ pub struct MergeArgs {
 }
 
 impl MergeArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let report = result_dir::merge(&self.dir)?;
         print!("{}", format_table(&report.summary));
         eprintln!(

@@ -8,7 +8,7 @@ mod merge;
 mod paper;
 mod run;
 
-use crate::error::CliError;
+use crate::error::CommandError;
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
@@ -43,7 +43,7 @@ pub enum Command {
 }
 
 impl Command {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         match self {
             Command::Paper(a) => a.run(),
             Command::Laws(a) => a.run(),
@@ -58,7 +58,7 @@ impl Command {
 }
 
 /// Parses the process arguments and runs the command.
-pub fn main() -> Result<(), CliError> {
+pub fn main() -> Result<(), CommandError> {
     Cli::parse().command.run()
 }
 

@@ -1,6 +1,6 @@
 //! `crosswind paper`.
 
-use crate::error::CliError;
+use crate::error::CommandError;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -18,7 +18,7 @@ pub struct PaperArgs {
 }
 
 impl PaperArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let figures = if self.no_figures { None } else { Some(self.out_dir.as_path()) };
         let rows = crate::paper_cmd::run(figures, self.json.as_deref())?;
         print!("{}", crate::paper_cmd::table(&rows).plain());
@@ -29,7 +29,7 @@ impl PaperArgs {
             println!("figures and report: {}", self.out_dir.join("README.md").display());
         }
         if bad > 0 {
-            return Err(CliError::Failed(format!("{bad} rows out of tolerance")));
+            return Err(CommandError::Failed(format!("{bad} rows out of tolerance")));
         }
         Ok(())
     }

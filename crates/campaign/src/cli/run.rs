@@ -1,7 +1,7 @@
 //! `crosswind run`.
 
 use super::count;
-use crate::error::CliError;
+use crate::error::CommandError;
 use crate::output::summary::format_table;
 use crate::runner::{self, RunOptions};
 use crate::shard::ShardSpec;
@@ -42,7 +42,7 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
-    pub fn run(self) -> Result<(), CliError> {
+    pub fn run(self) -> Result<(), CommandError> {
         let shard = match &self.shard {
             Some(s) => Some(ShardSpec::parse(s)?),
             None => ShardSpec::from_env(self.shards, |k| std::env::var(k).ok())?,
