@@ -282,10 +282,6 @@ fn committed_reports_are_listed_and_their_figures_exist() {
     assert!(folders >= 5, "{folders} report folders");
 }
 
-fn bytes(p: &Path) -> Vec<u8> {
-    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
 /// Runs the binary with extra environment variables.
 fn crosswind_env(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
     let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_crosswind"));

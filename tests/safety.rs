@@ -30,10 +30,6 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
     p.to_str().unwrap().to_string()
 }
 
-fn bytes(p: &Path) -> Vec<u8> {
-    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
 /// `.NAME.partial` beside `out`.
 fn partial_of(out: &Path) -> PathBuf {
     out.with_file_name(format!(".{}.partial", out.file_name().unwrap().to_string_lossy()))
@@ -200,11 +196,7 @@ fn shards_run_side_by_side_but_never_twice_or_beside_a_merge() {
     let (oa, _) = finish(a, LIMIT);
     let (ob, _) = finish(b, LIMIT);
     assert!(oa.status.success() && ob.status.success(), "{}\n{}", stderr(&oa), stderr(&ob));
-    let o = crosswind(&["merge", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let single = tmp.path().join("single");
-    run_ok(&file, &single, &[]);
-    assert_eq!(bytes(&single.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+    assert_merge_equals_single_run(&file, &out, &tmp.path().join("single"));
 }
 
 /// Starts a run and SIGKILLs it once `waves` waves are saved.
@@ -283,11 +275,7 @@ fn force_never_mixes_two_campaigns_shards() {
     run_ok(&other, &out, &["--shard", "1/2", "--force"]);
     assert!(!out.join("trials.parquet").exists());
     run_ok(&other, &out, &["--shard", "0/2"]);
-    let o = crosswind(&["merge", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let single = tmp.path().join("single");
-    run_ok(&other, &single, &[]);
-    assert_eq!(bytes(&single.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+    assert_merge_equals_single_run(&other, &out, &tmp.path().join("single"));
     assert_eq!(bytes(&out.join("_campaign.toml")), bytes(Path::new(&other)));
 }
 
@@ -324,11 +312,7 @@ fn a_single_shard_resumes() {
     let o = run_ok(&file, &out, &["--shard", "1/2", "--resume"]);
     assert!(stderr(&o).contains("resumed"), "{}", stderr(&o));
     run_ok(&file, &out, &["--shard", "0/2"]);
-    let o = crosswind(&["merge", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let single = tmp.path().join("single");
-    run_ok(&file, &single, &[]);
-    assert_eq!(bytes(&single.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+    assert_merge_equals_single_run(&file, &out, &tmp.path().join("single"));
 }
 
 /// Item 5: a saved wave whose bytes were changed is found on resume, said

@@ -27,10 +27,6 @@ fn write_campaign(dir: &Path, text: &str) -> String {
     p.to_str().unwrap().to_string()
 }
 
-fn bytes(p: &Path) -> Vec<u8> {
-    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
 fn run_shards(file: &str, out: &Path, n: u64) {
     for k in 0..n {
         run_ok(file, out, &["--shard", &format!("{k}/{n}")]);
@@ -76,11 +72,7 @@ fn shards_come_from_the_scheduler_environment() {
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(tmp.path().join("k8s/shard=1/part.parquet").exists());
-    let o = crosswind(&["merge", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let single = tmp.path().join("single");
-    run_ok(&file, &single, &[]);
-    assert_eq!(bytes(&single.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+    assert_merge_equals_single_run(&file, &out, &tmp.path().join("single"));
 }
 
 #[test]

@@ -170,3 +170,17 @@ pub fn write_constructed_result(dir: &Path, df: &mut polars::prelude::DataFrame,
         .finish(df)
         .unwrap();
 }
+
+/// The bytes of a file, naming it when it cannot be read.
+pub fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// `crosswind merge OUT` succeeds, and its `trials.parquet` is the same bytes
+/// as a single-process run of `campaign` into `single`.
+pub fn assert_merge_equals_single_run(campaign: &str, out: &Path, single: &Path) {
+    let o = crosswind(&["merge", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    run_ok(campaign, single, &[]);
+    assert_eq!(bytes(&single.join("trials.parquet")), bytes(&out.join("trials.parquet")));
+}
