@@ -11,7 +11,7 @@ evaluator written here straight from the definitions (Donze & Maler 2010,
 Def. 3; Fainekos & Pappas 2009, TCS 410).  Every case must agree with BOTH.
 
 Usage:
-    stl_rtamt.py CASES.json [CASES.json ...]   check the margins in the files
+    stl_rtamt.py [--rtamt-only] CASES.json...  check the margins in the files
     stl_rtamt.py --self-test [--formulas N] [--seed S]
 
 Input format (written by crosswind, one file per campaign or per test)
@@ -91,9 +91,10 @@ rtamt/semantics/stl/discrete_time/offline/ast_visitor.py)
       lies entirely past the end gives +inf (always) or -inf (eventually,
       until), crosswind's empty-set convention.  AGREE EXACTLY, so no case
       needs marking: every case, truncated windows included, is checked
-      against rtamt.  (rtamt's ONLINE monitors are different -- they report
-      with a delay and never emit the last samples' values -- and are not
-      used here.)
+      against rtamt.  (rtamt's ONLINE monitor is different: a bounded future
+      operator must be pastified, so the value for time k comes out at
+      k + horizon and the last `horizon` values never come out; it is not
+      used here -- probe_online.)
   (b) until: rtamt requires the left operand on the half-open [t, t'):
       rtamt(F until[a,b] G)(k) = max over k' of min(G(k'), min F over [k, k')).
       crosswind requires F on the closed [t, t'].  DIFFER.  The translation
@@ -110,6 +111,8 @@ rtamt/semantics/stl/discrete_time/offline/ast_visitor.py)
       rtamt parses `a -> b -> c` LEFT-associatively ((a -> b) -> c) while
       crosswind's is right-associative: the translation parenthesises every
       operator, so rtamt's precedences never matter.
+  (f) A one-sample signal: rtamt 0.4.10's offline evaluate raises
+      UnboundLocalError ('duration'); such a case fails (never skipped).
   Other translation details:
     - rtamt's unary minus applies to literals only: -e is sent as (-1.0 * e)
       (exact in IEEE arithmetic).
@@ -120,7 +123,10 @@ rtamt/semantics/stl/discrete_time/offline/ast_visitor.py)
       period" for other bounds, so bounds are sent as the inward-rounded
       sample counts above (ceil(a/dt) dt, floor(b/dt) dt), `end` as
       (n - 1) dt.  The sampling period is given in whole nanoseconds so
-      rtamt's exact Fraction arithmetic on bounds cannot misround.
+      rtamt's exact Fraction arithmetic on bounds cannot misround.  [a, end]
+      with a past the trial's end is sent as [a, a] (equally empty: rtamt
+      pads past the end); a numeric [a, b] that holds no multiple of dt
+      (e.g. [0.013, 0.017] at dt = 0.01) cannot be sent and fails the case.
     - Cost: rtamt's timed until is O(n w^2) in pure Python (n samples, w the
       window in samples): about 1 s for until[0, 0.5] on 6001 samples at
       dt = 0.01, and growing with the square of the window; the other
@@ -505,6 +511,8 @@ def brute(ast, sig, t, dt):
             run_min = math.inf  # min of phi over [k, k']
             for kp in range(k, hi + 1):
                 run_min = min(run_min, phi[kp])
+                if run_min <= best:
+                    break  # every later term is <= run_min <= best
                 if kp >= lo:
                     best = max(best, min(psi[kp], run_min))
             out.append(best)
@@ -653,7 +661,7 @@ def agree(value, margin, tol):
     return abs(value - margin) <= tol
 
 
-def run_case(case, default_dt):
+def run_case(case, default_dt, brute_force=True):
     """(ok, message) for one case."""
     ast = parse_spec(case["spec"])
     dt = float(case.get("dt_s", default_dt))
@@ -663,15 +671,16 @@ def run_case(case, default_dt):
     margin = parse_margin(case.get("margin"))
     tol = float(case.get("tolerance", DEFAULT_TOLERANCE))
     rt = rtamt_trace(ast, sig, t, dt)[0]
-    bf = brute(ast, sig, t, dt)[0]
+    bf = brute(ast, sig, t, dt)[0] if brute_force else rt
     ok = agree(rt, margin, tol) and agree(bf, margin, tol)
     diff = max(abs(rt - margin), abs(bf - margin)) if not ok or not math.isinf(margin) else 0.0
-    msg = (f"margin {margin!r}, rtamt {rt!r}, brute-force {bf!r}, "
+    bf_text = repr(bf) if brute_force else "not run (--rtamt-only)"
+    msg = (f"margin {margin!r}, rtamt {rt!r}, brute-force {bf_text}, "
            f"max |diff| {diff:.3g} (tolerance {tol:g}, {len(t)} samples)")
     return ok, msg
 
 
-def run_files(paths):
+def run_files(paths, brute_force):
     passed = failed = 0
     for path in paths:
         try:
@@ -690,7 +699,7 @@ def run_files(paths):
             try:
                 if default_dt is None and "dt_s" not in case:
                     raise ValueError('no "dt_s" in the file or the case')
-                ok, msg = run_case(case, default_dt)
+                ok, msg = run_case(case, default_dt, brute_force)
             except Exception as e:  # any error fails the case, loudly
                 ok, msg = False, f"error: {type(e).__name__}: {e}"
             print(f"{'PASS' if ok else 'FAIL'} {path} [{name}]: {msg}")
@@ -778,6 +787,44 @@ def probe_operators():
     return checks
 
 
+def probe_online():
+    """rtamt's online monitor (pastified) reports always[0:2] with a delay of
+    2 samples and never reports the last 2 times: no truncated values."""
+    import rtamt
+
+    spec = rtamt.StlDiscreteTimeOnlineSpecification()
+    spec.declare_var("x", "float")
+    spec.spec = "always[0:2] (x >= 0.0)"
+    spec.set_sampling_period(1, "s", 0.1)
+    spec.parse()
+    spec.pastify()
+    x = [1.0, 3.0, 2.0, 5.0, 4.0]
+    online = [spec.update(i, [("x", v)]) for i, v in enumerate(x)]
+    offline = rtamt_trace(parse_spec("always[0, 2] d >= 0"), {"t": [0.0] * 5, "d": x},
+                          [float(k) for k in range(5)], 1.0)
+    return [("online rtamt: value at k is offline's at k - 2; last 2 never reported",
+             online[2:] == offline[:3] and offline == [1.0, 2.0, 2.0, 4.0, 4.0],
+             f"online {online}, offline {offline}")]
+
+
+def runner_checks():
+    """The case runner passes a right margin and fails a wrong one."""
+    base = {"spec": "always[0.5, end] (abs(d) <= band)",
+            "signals": {"t": [0.0, 0.5, 1.0], "d": [9.0, -1.5, 3.0], "band": 4.0}}
+    checks = []
+    for margin, tol, want in [(1.0, None, True), (1.0 + 1e-6, None, False), (1.0 + 1e-6, 1e-5, True),
+                              ("inf", None, False), (-1.0, None, False)]:
+        case = dict(base, margin=margin)
+        if tol is not None:
+            case["tolerance"] = tol
+        ok, msg = run_case(case, 0.5)
+        checks.append((f"runner: margin {margin!r} tolerance {tol} {'passes' if want else 'fails'}",
+                       ok == want, msg))
+    ok, msg = run_case(dict(base, spec="always[2, end] (abs(d) <= band)", margin="inf"), 0.5)
+    checks.append(("runner: an empty window's margin is \"inf\"", ok, msg))
+    return checks
+
+
 def parser_checks():
     cases = [
         ("a -> b -> c right-assoc", "d > 0 -> u > 0 -> gust > 0",
@@ -838,6 +885,8 @@ def random_formula(rng, depth, names):
             return None
         unit = rng.choice([1, 1, 1, 0.5, 0.3])  # 0.3, 0.5: not multiples of dt (rounded inward)
         a = rng.randint(0, 4) * unit
+        if rng.random() < 0.03:
+            return ("end", "end")
         if rng.random() < 0.15:
             return (a, "end")
         return (a, a + rng.randint(0, 6) * unit + (0 if unit == 1 else 1.0))
@@ -861,9 +910,10 @@ def random_formula(rng, depth, names):
 
 def self_test(n_formulas, seed):
     t0 = time.time()
-    checks = parser_checks() + probe_truncation() + probe_until() + probe_operators()
+    checks = (parser_checks() + runner_checks() + probe_truncation() + probe_until()
+              + probe_operators() + probe_online())
     rng = random.Random(seed)
-    names = ["d", "u", "gust", "band"]
+    names = ["t", "d", "u", "gust", "band"]
     exact = 0
     worst = 0.0
     for i in range(n_formulas):
@@ -872,7 +922,7 @@ def self_test(n_formulas, seed):
         n = rng.randint(2, 60)  # rtamt 0.4.10 fails on one sample, see (f)
         t = [k * dt for k in range(n)]
         sig = {"t": t}
-        for name in names:
+        for name in names[1:]:
             if rng.random() < 0.3:  # few distinct values: ties and zeros
                 sig[name] = [float(rng.choice([-1, 0, 1, 2])) for _ in range(n)]
             else:
@@ -924,10 +974,12 @@ def main():
     ap.add_argument("--self-test", action="store_true", help="probes + random formulas, rtamt vs brute force")
     ap.add_argument("--formulas", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=12)
+    ap.add_argument("--rtamt-only", action="store_true",
+                    help="check case files against rtamt alone (the brute-force until is O(n w))")
     args = ap.parse_args()
     if args.self_test == bool(args.files):
         ap.error("give either case files or --self-test")
-    sys.exit(self_test(args.formulas, args.seed) if args.self_test else run_files(args.files))
+    sys.exit(self_test(args.formulas, args.seed) if args.self_test else run_files(args.files, not args.rtamt_only))
 
 
 if __name__ == "__main__":

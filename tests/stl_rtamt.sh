@@ -6,7 +6,8 @@
 # installed from PyPI into a virtual environment under
 # $HOME/.cache/crosswind-py/rtamt, reused while its pins are unchanged.
 #
-# Usage: tests/stl_rtamt.sh CASES.json...   check the cases' margins
+# Usage: tests/stl_rtamt.sh [--rtamt-only] CASES.json...
+#                                            check the cases' margins
 #        tests/stl_rtamt.sh [--self-test]    probes of rtamt's semantics and
 #                                            random formulas, rtamt vs brute force
 set -euo pipefail
