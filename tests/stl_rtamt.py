@@ -7,8 +7,8 @@ from recorded signals, with two evaluators that share nothing with the Rust
 code: rtamt (Nickovic et al., https://github.com/nickovic/rtamt, pinned by
 tests/stl_rtamt.sh; its discrete-time offline monitor) and a brute-force
 evaluator written here straight from the definitions (Donze & Maler 2010,
-"Robust satisfaction of temporal logic over real-valued signals", FORMATS,
-Def. 3; Fainekos & Pappas 2009, TCS 410).  Every case must agree with BOTH.
+"Robust satisfaction of temporal logic over real-valued signals", FORMATS;
+Fainekos & Pappas 2009, TCS 410).  Every case must agree with BOTH.
 
 Usage:
     stl_rtamt.py [--rtamt-only] CASES.json...  check the margins in the files
