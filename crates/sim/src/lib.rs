@@ -11,6 +11,7 @@ pub mod navigation;
 pub mod noise;
 pub mod paper;
 pub mod record;
+pub mod requirement;
 pub mod simulate;
 pub mod vehicle;
 pub mod wind;

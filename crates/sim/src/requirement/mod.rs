@@ -1,0 +1,131 @@
+//! Requirement monitors: a small signal temporal logic (STL) and its
+//! quantitative semantics, evaluated online (one sample per step, bounded
+//! buffers) and offline (on recorded arrays), with bit-identical results.
+//!
+//! STL is due to Maler & Nickovic 2004 ("Monitoring temporal properties of
+//! continuous signals", FORMATS/FTRTFT); the quantitative ("robustness")
+//! semantics used here is Fainekos & Pappas 2009 ("Robustness of temporal
+//! logic specifications for continuous-time signals", Theor. Comput. Sci.
+//! 410) in the space-robustness form of Donzé & Maler 2010 ("Robust
+//! satisfaction of temporal logic over real-valued signals", FORMATS,
+//! Definition 3). Windowed minima and maxima use Lemire's monotonic wedge
+//! (Lemire 2006, "Streaming maximum-minimum filter using no more than three
+//! comparisons per element", Nordic J. Computing 13(4)).
+//!
+//! # The language
+//!
+//! ```text
+//! formula  := implies
+//! implies  := or ( "->" implies )?                 lowest, right-associative
+//! or       := and ( "or" and )*                    left-associative
+//! and      := until ( "and" until )*               left-associative
+//! until    := prefix ( "until" window? prefix )?   not associative: a U b U c needs parentheses
+//! prefix   := "not" prefix | "always" window? prefix | "eventually" window? prefix | compare
+//! compare  := sum ( ("<" | "<=" | ">" | ">=") sum )?   not associative
+//! sum      := product ( ("+" | "-") product )*
+//! product  := unary ( ("*" | "/") unary )*
+//! unary    := "-" unary | atom
+//! atom     := number | signal | "abs" "(" formula ")" | "(" formula ")"
+//! window   := "[" number ("," | ":") ( number | "end" ) "]"     seconds, 0 <= a <= b
+//! number   := digits ( "." digits )? ( ("e" | "E") ("+" | "-")? digits )?   e.g. 4, 0.5, 1e-3
+//! ```
+//!
+//! So `always gust > 0.5 -> abs(d) <= band` reads
+//! `(always (gust > 0.5)) -> (abs(d) <= band)`: the prefix operators bind
+//! tighter than `and`, `or`, `until` and `->`, looser than comparisons. Write
+//! `always (gust > 0.5 -> …)` for the usual meaning. Bare `always`,
+//! `eventually` and `until` mean the window `[0, end]`; `end` is the trial's
+//! end (the last sample). The rtamt-style separator `[a:b]` is accepted too.
+//!
+//! Types are checked: the top level, the operands of `and`/`or`/`not`/`->`
+//! and the temporal operators are formulas (comparisons or combinations of
+//! them); the operands of comparisons, arithmetic and `abs` are numbers.
+//! `==` and `!=` are rejected: an equality of real signals has robustness 0
+//! wherever it holds and says nothing in between; write `abs(x - c) <= tol`.
+//!
+//! Signals (the [`Signal`] table; one sample per simulation step):
+//! `t` (s), `d` (cross-track error, m, positive left), `d_dot` (m/s), `u`
+//! (the law's command, m/s²), `u_applied` (after saturation, m/s²), `u_max`
+//! (m/s²), `heading_error_deg` (deg), `ground_speed_mps`, `airspeed_mps`,
+//! `wind_speed_mps` (m/s), `gust` (current gust speed, m/s), `band` (the
+//! campaign's band, m).
+//!
+//! # Semantics
+//!
+//! Robustness ρ(φ, k) at sample k (time t_k = k·dt), positive = satisfied
+//! with that much to spare, in the predicate's own units (Donzé & Maler 2010,
+//! Def. 3):
+//!
+//! | formula | ρ(φ, k) |
+//! |---|---|
+//! | `e1 <= e2`, `e1 < e2` | e2 − e1 |
+//! | `e1 >= e2`, `e1 > e2` | e1 − e2 |
+//! | `not φ` | −ρ(φ, k) |
+//! | `φ and ψ` / `φ or ψ` | min / max |
+//! | `φ -> ψ` | max(−ρ(φ, k), ρ(ψ, k)) (≡ `not φ or ψ`) |
+//! | `always[a, b] φ` | min of ρ(φ, k′) over k′ ∈ W(k) |
+//! | `eventually[a, b] φ` | max of ρ(φ, k′) over k′ ∈ W(k) |
+//! | `φ until[a, b] ψ` | max over k′ ∈ W(k) of min(ρ(ψ, k′), min of ρ(φ, k″) over k ≤ k″ ≤ k′) |
+//!
+//! with W(k) = {k + ⌈a/dt − ε⌉, …, k + ⌊b/dt + ε⌋} ∩ {0, …, n − 1}, ε = 10⁻⁹
+//! (a window bound within 10⁻⁹·dt of a sample time includes that sample), n
+//! the number of samples. The value of a requirement is ρ(φ, 0).
+//!
+//! - **Boundary.** A trial satisfies a requirement iff ρ(φ, 0) > 0
+//!   ([`satisfied`]); ρ = 0 counts as violated. At ρ = 0 the margin cannot
+//!   tell `<` from `<=` (both have the same robustness, as in Fainekos &
+//!   Pappas 2009), so the verdict takes the conservative side.
+//! - **Strict and non-strict comparisons** have the same robustness.
+//! - **Truncation.** A window reaching past the last sample uses the samples
+//!   that exist; an `always` over an empty window (it starts after the end)
+//!   is +∞, an `eventually` −∞, an `until` −∞. `end` therefore means "to the
+//!   end of the trial", and a window longer than the trial is the same as
+//!   `end`.
+//! - **Until** takes the minimum of φ over the closed [k, k′], as in the
+//!   table of Donzé & Maler 2010. rtamt's discrete-time until
+//!   (`rtamt/semantics/stl/discrete_time/offline/until_bounded_semantics.py`)
+//!   takes it over [k, k′) instead; ours equals rtamt's
+//!   `phi until[a,b] (psi and phi)`.
+//! - **Empty windows after rounding** (e.g. `[0.2, 0.7]` at dt = 1 s holds
+//!   no sample) are rejected when the formula is discretised
+//!   ([`discretize`]): the operator would be constant.
+//! - **Not-a-number**: a predicate whose value is NaN (0/0, ∞ − ∞) has
+//!   robustness −∞ before any `not` is applied. Every −0 is replaced by +0,
+//!   so that minima and maxima are the same bits whatever the order of
+//!   evaluation, which is what makes the online and offline values equal to
+//!   the bit.
+//!
+//! # Evaluation
+//!
+//! [`parse`] gives a [`Formula`]; [`discretize`] turns it into a [`Plan`]
+//! for a time step and a number of samples (windows in steps, and for every
+//! operator the range of sample indices its parent needs). Then:
+//!
+//! - [`evaluate`] (offline): the whole signals at once, by the definitions
+//!   (cost O(n·w) per windowed operator); the reference, and what a replay
+//!   of a recorded trial uses.
+//! - [`Monitor`] (online): [`Monitor::push`] one [`SignalSample`] per step,
+//!   [`Monitor::finish`] at the end gives ρ(φ, 0), equal to [`evaluate`] to
+//!   the bit. Buffers are sized once from the plan; `push` allocates nothing.
+
+mod formula;
+mod offline;
+mod online;
+mod parse;
+mod plan;
+mod signal;
+
+#[cfg(test)]
+mod tests;
+
+pub use formula::{Arith, Comparison, Expr, Formula, Window};
+pub use offline::{EvalError, evaluate};
+pub use online::Monitor;
+pub use parse::{ParseError, ParseErrorKind, parse, render_caret};
+pub use plan::{DiscretizeError, Plan, discretize};
+pub use signal::{Signal, SignalSample, SignalSource, Signals, Unit};
+
+/// The verdict for a margin: satisfied iff ρ > 0 (ρ = 0 is a violation).
+pub fn satisfied(rho: f64) -> bool {
+    rho > 0.0
+}

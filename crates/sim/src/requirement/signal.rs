@@ -1,0 +1,148 @@
+//! The signals a requirement can read: one table, so a new signal is one line.
+
+/// The unit of a signal, hence of a predicate's robustness.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Unit {
+    Second,
+    Metre,
+    MetrePerSecond,
+    MetrePerSecond2,
+    Degree,
+}
+
+impl Unit {
+    /// The symbol for messages and reports.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Unit::Second => "s",
+            Unit::Metre => "m",
+            Unit::MetrePerSecond => "m/s",
+            Unit::MetrePerSecond2 => "m/s²",
+            Unit::Degree => "deg",
+        }
+    }
+
+    /// The suffix of a column name, as the crate's metric columns spell
+    /// units (`_m`, `_mps`, …).
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Unit::Second => "s",
+            Unit::Metre => "m",
+            Unit::MetrePerSecond => "mps",
+            Unit::MetrePerSecond2 => "mps2",
+            Unit::Degree => "deg",
+        }
+    }
+}
+
+macro_rules! signals {
+    ($($variant:ident $field:ident $unit:ident $doc:literal;)*) => {
+        /// A signal a requirement can name.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum Signal {
+            $(#[doc = $doc] $variant,)*
+        }
+
+        impl Signal {
+            /// Every signal, in the order of the table.
+            pub const ALL: &'static [Signal] = &[$(Signal::$variant,)*];
+
+            /// The name a requirement uses.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Signal::$variant => stringify!($field),)*
+                }
+            }
+
+            pub fn unit(self) -> Unit {
+                match self {
+                    $(Signal::$variant => Unit::$unit,)*
+                }
+            }
+
+            /// What the signal is, for documentation and messages.
+            pub fn description(self) -> &'static str {
+                match self {
+                    $(Signal::$variant => $doc,)*
+                }
+            }
+
+            /// The signal named `name`.
+            pub fn from_name(name: &str) -> Option<Signal> {
+                Self::ALL.iter().copied().find(|s| s.name() == name)
+            }
+        }
+
+        /// The value of every signal at one sample (what [`super::Monitor::push`] takes).
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct SignalSample {
+            $(#[doc = $doc] pub $field: f64,)*
+        }
+
+        impl SignalSample {
+            #[inline]
+            pub fn get(&self, signal: Signal) -> f64 {
+                match signal {
+                    $(Signal::$variant => self.$field,)*
+                }
+            }
+        }
+
+        /// Whole recorded signals, one slice per signal, all of the same length
+        /// (what [`super::evaluate`] takes, e.g. a replay's columns).
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct Signals<'a> {
+            $(#[doc = $doc] pub $field: &'a [f64],)*
+        }
+
+        impl<'a> Signals<'a> {
+            pub fn get(&self, signal: Signal) -> &'a [f64] {
+                match signal {
+                    $(Signal::$variant => self.$field,)*
+                }
+            }
+        }
+    };
+}
+
+signals! {
+    T t Second "Time since the start of the trial, s.";
+    D d Metre "Cross-track error, m, positive left of the path.";
+    DDot d_dot MetrePerSecond "Rate of the cross-track error, m/s.";
+    U u MetrePerSecond2 "The law's lateral-acceleration command before saturation, m/s² (positive left).";
+    UApplied u_applied MetrePerSecond2 "The command after saturation, m/s².";
+    UMax u_max MetrePerSecond2 "The saturation limit, m/s².";
+    HeadingErrorDeg heading_error_deg Degree "Heading minus the path's tangent direction, deg.";
+    GroundSpeed ground_speed_mps MetrePerSecond "Ground speed, m/s.";
+    Airspeed airspeed_mps MetrePerSecond "Airspeed, m/s.";
+    WindSpeed wind_speed_mps MetrePerSecond "Speed of the true wind, m/s.";
+    Gust gust MetrePerSecond "Current gust speed, m/s (0 outside gusts).";
+    Band band Metre "The campaign's band half-width, m.";
+}
+
+/// Where the offline evaluator reads sample `k` of a signal: recorded
+/// columns ([`Signals`]) or an array of samples.
+pub trait SignalSource {
+    /// The number of samples of `signal` (a signal the formula does not read
+    /// may be left empty).
+    fn len(&self, signal: Signal) -> usize;
+    fn value(&self, signal: Signal, k: usize) -> f64;
+}
+
+impl SignalSource for Signals<'_> {
+    fn len(&self, signal: Signal) -> usize {
+        self.get(signal).len()
+    }
+    fn value(&self, signal: Signal, k: usize) -> f64 {
+        self.get(signal)[k]
+    }
+}
+
+impl SignalSource for [SignalSample] {
+    fn len(&self, _signal: Signal) -> usize {
+        <[SignalSample]>::len(self)
+    }
+    fn value(&self, signal: Signal, k: usize) -> f64 {
+        self[k].get(signal)
+    }
+}
