@@ -14,8 +14,7 @@
 
 use super::formula::{Comparison, Expr, Formula, canonical, predicate};
 use super::plan::{DiscretizeError, Op, Plan, discretize};
-use super::signal::SignalSample;
-use std::collections::VecDeque;
+use super::signal::{Signal, SignalSample};
 
 /// An online requirement monitor for one trial at a time.
 ///
@@ -50,9 +49,9 @@ struct Node {
 #[derive(Debug, Clone)]
 enum State {
     Pred {
-        lhs: Expr,
+        lhs: Operand,
         op: Comparison,
-        rhs: Expr,
+        rhs: Operand,
     },
     Not {
         child: usize,
@@ -61,8 +60,8 @@ enum State {
         l: usize,
         r: usize,
         max: bool,
-        lq: VecDeque<f64>,
-        rq: VecDeque<f64>,
+        lq: Ring<f64>,
+        rq: Ring<f64>,
     },
     /// Lemire's wedge over child samples k + a ..= k + b.
     Sliding {
@@ -72,7 +71,7 @@ enum State {
         max: bool,
         child_lo: usize,
         next_in: usize,
-        wedge: VecDeque<(usize, f64)>,
+        wedge: Ring<(usize, f64)>,
     },
     /// `[a, end]`: the child's values for the first outputs' window starts
     /// (lo + a ..= hi + a) and one running min/max of the rest; suffix
@@ -93,15 +92,109 @@ enum State {
         r: usize,
         a: usize,
         b: usize,
-        phi: VecDeque<f64>,
+        phi: Ring<f64>,
         phi_lo: usize,
         phi_start: usize,
         phi_next: usize,
-        psi: VecDeque<f64>,
+        psi: Ring<f64>,
         psi_lo: usize,
         psi_start: usize,
         psi_next: usize,
     },
+}
+
+/// A fixed-capacity FIFO (a power of two, indices masked): sized once,
+/// never grows; overflowing it is a bug in the capacities below, and panics.
+#[derive(Debug, Clone)]
+struct Ring<T: Copy> {
+    buf: Box<[T]>,
+    mask: usize,
+    head: usize,
+    len: usize,
+}
+
+impl<T: Copy> Ring<T> {
+    fn with_capacity(cap: usize, fill: T) -> Self {
+        let cap = cap.max(1).next_power_of_two();
+        Self { buf: vec![fill; cap].into_boxed_slice(), mask: cap - 1, head: 0, len: 0 }
+    }
+    #[inline(always)]
+    fn capacity(&self) -> usize {
+        self.buf.len()
+    }
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.len = 0;
+        self.head = 0;
+    }
+    #[inline(always)]
+    fn push_back(&mut self, v: T) {
+        assert!(self.len < self.buf.len(), "requirement monitor: a buffer overflowed (a bug)");
+        self.buf[(self.head + self.len) & self.mask] = v;
+        self.len += 1;
+    }
+    #[inline(always)]
+    fn pop_front(&mut self) {
+        if self.len > 0 {
+            self.head = (self.head + 1) & self.mask;
+            self.len -= 1;
+        }
+    }
+    #[inline(always)]
+    fn pop_back(&mut self) {
+        self.len = self.len.saturating_sub(1);
+    }
+    #[inline(always)]
+    fn front(&self) -> Option<T> {
+        if self.len == 0 { None } else { Some(self.buf[self.head]) }
+    }
+    #[inline(always)]
+    fn back(&self) -> Option<T> {
+        if self.len == 0 { None } else { Some(self.buf[(self.head + self.len - 1) & self.mask]) }
+    }
+    /// The `i`-th value from the front.
+    #[inline(always)]
+    fn get(&self, i: usize) -> T {
+        self.buf[(self.head + i) & self.mask]
+    }
+}
+
+/// A comparison's side, with the common shapes (`4`, `d`, `abs(d)`) read
+/// directly rather than through the expression tree. Same operations, same bits.
+#[derive(Debug, Clone)]
+enum Operand {
+    Const(f64),
+    Signal(Signal),
+    AbsSignal(Signal),
+    Expr(Expr),
+}
+
+impl Operand {
+    fn new(e: &Expr) -> Self {
+        match e {
+            Expr::Const(c) => Operand::Const(*c),
+            Expr::Signal(s) => Operand::Signal(*s),
+            Expr::Abs(inner) => match **inner {
+                Expr::Signal(s) => Operand::AbsSignal(s),
+                _ => Operand::Expr(e.clone()),
+            },
+            _ => Operand::Expr(e.clone()),
+        }
+    }
+
+    #[inline(always)]
+    fn eval(&self, s: &SignalSample) -> f64 {
+        match self {
+            Operand::Const(c) => *c,
+            Operand::Signal(sig) => s.get(*sig),
+            Operand::AbsSignal(sig) => s.get(*sig).abs(),
+            Operand::Expr(e) => e.eval(s),
+        }
+    }
 }
 
 #[inline(always)]
@@ -136,7 +229,7 @@ impl Monitor {
             .iter()
             .map(|n| {
                 let state = match &n.op {
-                    Op::Pred(l, op, r) => State::Pred { lhs: l.clone(), op: *op, rhs: r.clone() },
+                    Op::Pred(l, op, r) => State::Pred { lhs: Operand::new(l), op: *op, rhs: Operand::new(r) },
                     Op::Not(c) => State::Not { child: *c },
                     Op::Binary { l, r, max } => {
                         // The faster child's values wait for the slower one's.
@@ -151,8 +244,8 @@ impl Monitor {
                             l: *l,
                             r: *r,
                             max: *max,
-                            lq: VecDeque::with_capacity(lcap),
-                            rq: VecDeque::with_capacity(rcap),
+                            lq: Ring::with_capacity(lcap, 0.0),
+                            rq: Ring::with_capacity(rcap, 0.0),
                         }
                     }
                     Op::Window { child, a, b: Some(b), max } => State::Sliding {
@@ -162,7 +255,7 @@ impl Monitor {
                         max: *max,
                         child_lo: p[*child].lo,
                         next_in: p[*child].lo,
-                        wedge: VecDeque::with_capacity((b - a.min(b) + 2).min(p[*child].len() + 1)),
+                        wedge: Ring::with_capacity((b - a.min(b) + 2).min(p[*child].len() + 1), (0, 0.0)),
                     },
                     Op::Window { child, a, b: None, max } => State::ToEnd {
                         child: *child,
@@ -191,11 +284,11 @@ impl Monitor {
                             r: *r,
                             a: *a,
                             b: *b,
-                            phi: VecDeque::with_capacity(phi_cap),
+                            phi: Ring::with_capacity(phi_cap, 0.0),
                             phi_lo: p[*l].lo,
                             phi_start: p[*l].lo,
                             phi_next: p[*l].lo,
-                            psi: VecDeque::with_capacity(psi_cap),
+                            psi: Ring::with_capacity(psi_cap, 0.0),
                             psi_lo: p[*r].lo,
                             psi_start: p[*r].lo,
                             psi_next: p[*r].lo,
@@ -259,7 +352,7 @@ impl Monitor {
         assert!(self.pushed < self.planned, "Monitor::push beyond the planned {} samples", self.planned);
         let j = self.pushed;
         self.pushed += 1;
-        self.round(Some((sample, j)));
+        self.round::<false>(Some((sample, j)));
     }
 
     /// ρ(φ, 0) over the samples pushed; `None` if none was. Windows reaching
@@ -274,7 +367,7 @@ impl Monitor {
         let bound = (self.nodes.len() + 1) * (self.planned + 2);
         let mut rounds = 0;
         while self.result.is_none() {
-            self.round(None);
+            self.round::<true>(None);
             rounds += 1;
             assert!(rounds <= bound, "requirement monitor made no progress at the end of the trial");
         }
@@ -297,8 +390,11 @@ impl Monitor {
             .sum()
     }
 
-    fn round(&mut self, input: Option<(&SignalSample, usize)>) {
-        let ended = self.ended;
+    /// One round; `END` (the flush at the end of the trial) is a constant
+    /// so that the per-step rounds carry none of its tests.
+    #[inline(always)]
+    fn round<const END: bool>(&mut self, input: Option<(&SignalSample, usize)>) {
+        let ended = END;
         let last = self.pushed.saturating_sub(1);
         for i in 0..self.nodes.len() {
             let (before, rest) = self.nodes.split_at_mut(i);
@@ -320,7 +416,9 @@ impl Monitor {
                         rq.push_back(v);
                     }
                     if !lq.is_empty() && !rq.is_empty() {
-                        let (x, y) = (lq.pop_front().unwrap_or(f64::NAN), rq.pop_front().unwrap_or(f64::NAN));
+                        let (x, y) = (lq.get(0), rq.get(0));
+                        lq.pop_front();
+                        rq.pop_front();
                         Some(pick(*max, x, y))
                     } else {
                         None
@@ -333,17 +431,17 @@ impl Monitor {
                         let j = *next_in;
                         *next_in += 1;
                         // Lemire's wedge: drop the values the new one dominates.
-                        while wedge.back().is_some_and(|&(_, w)| if *max { w <= v } else { w >= v }) {
+                        while wedge.back().is_some_and(|(_, w)| if *max { w <= v } else { w >= v }) {
                             wedge.pop_back();
                         }
                         wedge.push_back((j, v));
                         ready = j >= k + *b;
                     }
                     if can_emit && (ready || (ended && c.done)) {
-                        while wedge.front().is_some_and(|&(idx, _)| idx < k + *a) {
+                        while wedge.front().is_some_and(|(idx, _)| idx < k + *a) {
                             wedge.pop_front();
                         }
-                        Some(wedge.front().map_or(identity(*max), |&(_, w)| w))
+                        Some(wedge.front().map_or(identity(*max), |(_, w)| w))
                     } else {
                         None
                     }
@@ -393,12 +491,12 @@ impl Monitor {
                             if j >= *phi_next {
                                 break;
                             }
-                            phi_min = phi_min.min(phi[j - *phi_start]);
+                            phi_min = phi_min.min(phi.get(j - *phi_start));
                             if j >= k + *a {
                                 if j >= *psi_next {
                                     break;
                                 }
-                                best = best.max(psi[j - *psi_start].min(phi_min));
+                                best = best.max(psi.get(j - *psi_start).min(phi_min));
                             }
                         }
                         while *phi_start <= k && !phi.is_empty() {

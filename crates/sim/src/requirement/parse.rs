@@ -16,7 +16,9 @@ pub enum ParseErrorKind {
     UnknownSignal { name: String, known: String },
     #[error("expected {expected}, found {found}")]
     Expected { expected: &'static str, found: String },
-    #[error("`{0}` is not supported: an equality of real signals has robustness 0 where it holds; write abs(x - c) <= tol")]
+    #[error(
+        "`{0}` is not supported: an equality of real signals has robustness 0 where it holds; write abs(x - c) <= tol"
+    )]
     Equality(&'static str),
     #[error("a window's start must be >= 0 s, found {0}")]
     NegativeStart(f64),
@@ -53,11 +55,8 @@ pub fn render_caret(spec: &str, column: usize, message: &str) -> String {
     let column = column.min(spec.len());
     // Characters, not bytes, before the caret (a spec may hold `≤` or `µ`),
     // and tabs kept so the caret lines up with them.
-    let pad: String = spec
-        .char_indices()
-        .take_while(|(i, _)| *i < column)
-        .map(|(_, c)| if c == '\t' { '\t' } else { ' ' })
-        .collect();
+    let pad: String =
+        spec.char_indices().take_while(|(i, _)| *i < column).map(|(_, c)| if c == '\t' { '\t' } else { ' ' }).collect();
     format!("{spec}\n{pad}^ {message}")
 }
 
@@ -548,8 +547,10 @@ mod tests {
         assert_eq!(shown("d < 1 and d < 2 until[1, 2] d < 3"), "((d < 1) and ((d < 2) until[1, 2] (d < 3)))");
         assert_eq!(shown("1 + 2 * d - 3 / u < -d * 2"), "(((1 + (2 * d)) - (3 / u)) < ((-d) * 2))");
         assert_eq!(shown("d - 1 - 2 > 0"), "(((d - 1) - 2) > 0)");
-        assert_eq!(shown("eventually[0.5:end] always[0, 5] abs(d) <= band"),
-            "(eventually[0.5, end] (always[0, 5] (abs(d) <= band)))");
+        assert_eq!(
+            shown("eventually[0.5:end] always[0, 5] abs(d) <= band"),
+            "(eventually[0.5, end] (always[0, 5] (abs(d) <= band)))"
+        );
         assert_eq!(shown("1e-3 >= 2.5E+2"), "(0.001 >= 250)");
     }
 
@@ -569,7 +570,9 @@ mod tests {
     fn errors_point_at_the_offending_column() {
         let e = err("always (abs(x) <= 4)");
         assert_eq!(e.column, 12);
-        assert!(matches!(&e.kind, ParseErrorKind::UnknownSignal { name, known } if name == "x" && known.starts_with("t, d, d_dot, u,") && known.ends_with("gust, band")));
+        assert!(
+            matches!(&e.kind, ParseErrorKind::UnknownSignal { name, known } if name == "x" && known.starts_with("t, d, d_dot, u,") && known.ends_with("gust, band"))
+        );
         assert_eq!(err("").kind, ParseErrorKind::Empty);
         assert_eq!(err("   ").kind, ParseErrorKind::Empty);
         assert_eq!(err("always[-1, 2] d < 1"), ParseError { column: 7, kind: ParseErrorKind::NegativeStart(-1.0) });
@@ -593,13 +596,19 @@ mod tests {
         assert_eq!(err("d < 4m"), ParseError { column: 4, kind: ParseErrorKind::BadNumber("4m".into()) });
         assert_eq!(err("d < 1e999").kind, ParseErrorKind::BadNumber("1e999".into()));
         assert_eq!(err("d < 1 & d > 0"), ParseError { column: 6, kind: ParseErrorKind::BadCharacter('&') });
-        assert_eq!(err("always[0 5] d < 1").kind, ParseErrorKind::Expected {
-            expected: "`,` between the window's start and end",
-            found: "the number 5".into()
-        });
+        assert_eq!(
+            err("always[0 5] d < 1").kind,
+            ParseErrorKind::Expected {
+                expected: "`,` between the window's start and end",
+                found: "the number 5".into()
+            }
+        );
         assert_eq!(err("always[end, 5] d < 1").column, 7);
         assert_eq!(err("always[0, 5 d < 1").column, 12);
-        assert_eq!(err("(d < 1").kind, ParseErrorKind::Expected { expected: "`)`", found: "the end of the requirement".into() });
+        assert_eq!(
+            err("(d < 1").kind,
+            ParseErrorKind::Expected { expected: "`)`", found: "the end of the requirement".into() }
+        );
         assert_eq!(err("d < end").column, 4);
         assert_eq!(err("always").column, 6);
     }

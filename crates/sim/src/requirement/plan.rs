@@ -61,11 +61,25 @@ pub(crate) enum Op {
     Pred(Expr, Comparison, Expr),
     Not(usize),
     /// min (`max = false`) or max of two children.
-    Binary { l: usize, r: usize, max: bool },
+    Binary {
+        l: usize,
+        r: usize,
+        max: bool,
+    },
     /// min/max over k + a ..= k + b; `b = None` is to the end.
-    Window { child: usize, a: usize, b: Option<usize>, max: bool },
+    Window {
+        child: usize,
+        a: usize,
+        b: Option<usize>,
+        max: bool,
+    },
     /// `l until[a, b] r`, b ≤ samples − 1.
-    Until { l: usize, r: usize, a: usize, b: usize },
+    Until {
+        l: usize,
+        r: usize,
+        a: usize,
+        b: usize,
+    },
 }
 
 /// Discretises `formula` at `dt_s` for `samples` samples (t_k = k·dt,

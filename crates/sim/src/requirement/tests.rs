@@ -245,7 +245,7 @@ fn random_formula(rng: &mut SplitMix64, dt: f64, depth: u32) -> String {
 
 fn random_signals(rng: &mut SplitMix64, dt: f64, n: usize) -> Vec<SignalSample> {
     // Few distinct values, so windows hold ties and exact zeros.
-    let mut value = |rng: &mut SplitMix64| match rng.below(3) {
+    let value = |rng: &mut SplitMix64| match rng.below(3) {
         0 => rng.below(7) as f64 - 3.0,
         1 => (rng.below(9) as f64 - 4.0) * 0.5,
         _ => (rng.unit() - 0.5) * 10.0,
@@ -318,5 +318,6 @@ fn monitor_buffers_stay_bounded_by_the_windows() {
     let recover = parse("always (gust > 0.5 -> eventually[0, 15] always[0, 5] (abs(d) <= band))").unwrap();
     let m = Monitor::new(&recover, 0.01, n).unwrap();
     // The gust side waits 20 s (2001 values) for the other; wedges of 1501 and 501 samples.
-    assert!(m.buffer_capacity() <= 2001 + 1502 + 502 + 8, "{}", m.buffer_capacity());
+    // Capacities are powers of two.
+    assert!(m.buffer_capacity() <= 2048 + 2048 + 512 + 16, "{}", m.buffer_capacity());
 }
