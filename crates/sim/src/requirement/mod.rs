@@ -107,6 +107,29 @@
 //! - [`Monitor`] (online): [`Monitor::push`] one [`SignalSample`] per step,
 //!   [`Monitor::finish`] at the end gives ρ(φ, 0), equal to [`evaluate`] to
 //!   the bit. Buffers are sized once from the plan; `push` allocates nothing.
+//!
+//! Cost of the online form: one pass over the operators per sample; a
+//! window of w samples holds at most w + 1 values (Lemire's wedge, O(1)
+//! amortised per sample); `[a, end]` keeps one running min/max where its
+//! parent needs one value (`always[10, end] φ` at the top) and otherwise the
+//! values its parent will ask for; `until` scans its window per output
+//! (O(w)). The outputs of the last window length are computed at
+//! [`Monitor::finish`].
+//!
+//! # Feeding a monitor from a trial
+//!
+//! - Sample k must be the state at t = k·dt, pushed in order; the number of
+//!   samples is fixed when the monitor is built (a trial that stops early
+//!   may call `finish` sooner). Pushing the step loop's K samples *and* the
+//!   final state (K + 1 samples) makes `always (abs(d) <= band)` equal to
+//!   `band − peak_abs_error_m` to the bit, since the peak includes the final
+//!   state; with the K step samples alone it is the margin of the samples
+//!   that today's `time_outside_band_s` counts.
+//! - [`Formula::unit`] names the margin's unit (for a column suffix,
+//!   [`Unit::suffix`]); `None` when predicates of different units meet.
+//! - Errors: [`ParseError::render`] (and [`render_caret`] with
+//!   [`DiscretizeError::column`]) print the spec with a caret under the
+//!   offending column.
 
 mod formula;
 mod offline;
@@ -122,7 +145,7 @@ pub use formula::{Arith, Comparison, Expr, Formula, Window};
 pub use offline::{EvalError, evaluate};
 pub use online::Monitor;
 pub use parse::{ParseError, ParseErrorKind, parse, render_caret};
-pub use plan::{DiscretizeError, Plan, discretize};
+pub use plan::{DiscretizeError, Plan, ROUNDING_EPS_STEPS, discretize};
 pub use signal::{Signal, SignalSample, SignalSource, Signals, Unit};
 
 /// The verdict for a margin: satisfied iff ρ > 0 (ρ = 0 is a violation).

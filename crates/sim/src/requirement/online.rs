@@ -399,6 +399,11 @@ impl Monitor {
         for i in 0..self.nodes.len() {
             let (before, rest) = self.nodes.split_at_mut(i);
             let node = &mut rest[0];
+            if END && node.done {
+                // Nothing left to emit (and its children are done too).
+                node.out = None;
+                continue;
+            }
             let limit = node.hi.min(if ended { last } else { node.hi });
             let can_emit = node.next_out <= limit;
             let k = node.next_out;
