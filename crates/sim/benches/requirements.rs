@@ -4,13 +4,14 @@
 //! is one 60 s trial at dt = 0.01 s (6000 steps): `step_aogl` flies it (the
 //! step bench's AOGL case), the `monitor_*` benches push the 6001 samples
 //! of a recorded trial through 1, 3 or 4 requirements (a monitor built once,
-//! reset per trial, as a campaign would). The budget: the three
-//! typical requirements cost at most 15 % of the step time.
+//! reset per trial, as a campaign would), and `step_aogl_*` fly the trial
+//! with the monitors fed from the loop (`Monitored`). The budget:
+//! the three typical requirements cost at most 15 % of the step time.
 
 use crosswind_core::guidance::Aogl;
 use crosswind_core::{Line, Path, Vec2};
-use crosswind_sim::requirement::{Monitor, SignalSample, parse};
-use crosswind_sim::{ConstantWind, InitialState, NoRecord, Observer, Sample, SimConfig, VehicleParams, simulate};
+use crosswind_sim::requirement::{Monitor, Monitored, SignalSample, parse};
+use crosswind_sim::{ConstantWind, InitialState, NoRecord, Sample, SimConfig, VehicleParams, simulate};
 use divan::counter::ItemsCount;
 use std::f64::consts::FRAC_PI_4;
 
@@ -38,27 +39,19 @@ fn step_aogl(b: divan::Bencher) {
     });
 }
 
-/// Feeds every step's sample to the monitors: what the campaign's step loop
-/// will do (the fields `Sample` does not carry yet are constants here).
-struct Monitors(Vec<Monitor>);
-
-impl Observer for Monitors {
-    #[inline]
-    fn record(&mut self, s: &Sample) {
-        let x = SignalSample {
-            t: s.time_s,
-            d: s.cross_track_m,
-            d_dot: s.cross_track_rate_mps,
-            u: s.command_mps2,
-            u_applied: s.command_mps2,
-            u_max: 4.0,
-            wind_speed_mps: s.wind_mps.norm(),
-            band: 4.0,
-            ..Default::default()
-        };
-        for m in self.0.iter_mut() {
-            m.push(&x);
-        }
+/// What a step's sample gives the monitors here (the fields `Sample` does
+/// not carry are constants).
+fn convert(s: &Sample) -> SignalSample {
+    SignalSample {
+        t: s.time_s,
+        d: s.cross_track_m,
+        d_dot: s.cross_track_rate_mps,
+        u: s.command_mps2,
+        u_applied: s.command_mps2,
+        u_max: 4.0,
+        wind_speed_mps: s.wind_mps.norm(),
+        band: 4.0,
+        ..Default::default()
     }
 }
 
@@ -66,15 +59,17 @@ fn bench_step_with(b: divan::Bencher, specs: &[&str]) {
     let cfg = SimConfig::new(DT, 60.0, 4.0).unwrap();
     let path = Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap());
     let init = InitialState { position_m: Vec2::new(0.0, 2.0), heading_rad: FRAC_PI_4 + 0.1 };
-    let mut obs = Monitors(specs.iter().map(|spec| Monitor::new(&parse(spec).unwrap(), DT, STEPS).unwrap()).collect());
+    let mut monitors: Vec<Monitor> =
+        specs.iter().map(|spec| Monitor::new(&parse(spec).unwrap(), DT, STEPS).unwrap()).collect();
     b.counter(ItemsCount::new(STEPS)).bench_local(|| {
-        for m in obs.0.iter_mut() {
+        for m in monitors.iter_mut() {
             m.reset();
         }
         let mut wind = ConstantWind::towards(7.5, 2.0);
         let mut law = divan::black_box(Aogl::default());
+        let mut obs = Monitored { monitors: &mut monitors, inner: NoRecord, convert };
         let peak = simulate(&cfg, VehicleParams::paper(), &path, &mut law, &mut wind, init, &mut obs).peak_abs_error_m;
-        peak + obs.0.iter_mut().map(|m| m.finish().unwrap_or(0.0)).sum::<f64>()
+        peak + monitors.iter_mut().map(|m| m.finish().unwrap_or(0.0)).sum::<f64>()
     });
 }
 

@@ -127,11 +127,15 @@
 //!   that today's `time_outside_band_s` counts.
 //! - [`Formula::unit`] names the margin's unit (for a column suffix,
 //!   [`Unit::suffix`]); `None` when predicates of different units meet.
+//! - [`Monitored`] is the [`crate::Observer`] that feeds monitors from the
+//!   step loop (`simulate(…, &mut Monitored { … })`), with the caller's
+//!   conversion from a step's [`crate::Sample`].
 //! - Errors: [`ParseError::render`] (and [`render_caret`] with
 //!   [`DiscretizeError::column`]) print the spec with a caret under the
 //!   offending column.
 
 mod formula;
+mod observe;
 mod offline;
 mod online;
 mod parse;
@@ -142,6 +146,7 @@ mod signal;
 mod tests;
 
 pub use formula::{Arith, Comparison, Expr, Formula, Window};
+pub use observe::Monitored;
 pub use offline::{EvalError, evaluate};
 pub use online::Monitor;
 pub use parse::{ParseError, ParseErrorKind, parse, render_caret};
