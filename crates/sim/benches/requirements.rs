@@ -113,22 +113,36 @@ fn samples() -> Vec<SignalSample> {
         .collect()
 }
 
+/// Samples in the table the monitor benches cycle through: small enough to
+/// stay in the first-level cache, as a sample made in the step loop is (a
+/// whole recorded trial, 6001 × 96 bytes, would measure memory bandwidth).
+const TABLE: usize = 97;
+
 fn bench_monitors(b: divan::Bencher, specs: &[&str]) {
-    let s = samples();
+    let all = samples();
+    let table: Vec<SignalSample> = all[..TABLE].to_vec();
     let mut monitors: Vec<Monitor> =
-        specs.iter().map(|spec| Monitor::new(&parse(spec).unwrap(), DT, s.len()).unwrap()).collect();
+        specs.iter().map(|spec| Monitor::new(&parse(spec).unwrap(), DT, all.len()).unwrap()).collect();
     b.counter(ItemsCount::new(STEPS)).bench_local(|| {
         for m in monitors.iter_mut() {
             m.reset();
         }
-        for x in &s {
-            let x = divan::black_box(x);
+        for k in 0..all.len() {
+            let mut x = table[k % TABLE];
+            x.t = k as f64 * DT;
+            let x = divan::black_box(&x);
             for m in monitors.iter_mut() {
                 m.push(x);
             }
         }
         monitors.iter_mut().map(|m| m.finish().unwrap_or(0.0)).sum::<f64>()
     });
+}
+
+/// The loop of the monitor benches with no monitor: their baseline.
+#[divan::bench]
+fn monitor_none(b: divan::Bencher) {
+    bench_monitors(b, &[]);
 }
 
 #[divan::bench]
