@@ -309,6 +309,28 @@ fn online_equals_offline_to_the_bit_on_random_formulas() {
 }
 
 #[test]
+fn online_equals_offline_on_trials_much_longer_than_the_windows() {
+    // Steady state: windows fill, slide and empty many times over.
+    let mut rng = SplitMix64(0xB16);
+    let mut checked = 0;
+    for _ in 0..300 {
+        let dt = [0.1, 0.25][rng.below(2) as usize];
+        let spec = random_formula(&mut rng, dt, 4);
+        let f = parse(&spec).unwrap();
+        let n = 200 + rng.below(600) as usize;
+        let s = random_signals(&mut rng, dt, n);
+        let off = match evaluate(&f, dt, s.as_slice()) {
+            Ok(v) => v,
+            Err(EvalError::Discretize(DiscretizeError::EmptyWindow { .. })) => continue,
+            Err(e) => panic!("{spec}: {e}"),
+        };
+        assert_eq!(off.to_bits(), online(&f, dt, &s).to_bits(), "{spec} on {n} samples at dt {dt}");
+        checked += 1;
+    }
+    assert!(checked > 200, "{checked}");
+}
+
+#[test]
 fn monitor_buffers_stay_bounded_by_the_windows() {
     // 60 s at dt = 0.01: the recover requirement holds a 15 s and a 5 s
     // wedge, not the trial; the hold requirement keeps one running minimum.
