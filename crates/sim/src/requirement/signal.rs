@@ -80,7 +80,10 @@ macro_rules! signals {
         }
 
         impl SignalSample {
-            #[inline]
+            // Not inlined: inlined into the monitor's loop over operators,
+            // the compiler loads every field of the sample before the loop,
+            // on every step, whichever the operators read.
+            #[inline(never)]
             pub fn get(&self, signal: Signal) -> f64 {
                 match signal {
                     $(Signal::$variant => self.$field,)*
