@@ -124,7 +124,11 @@
 //!   final state (K + 1 samples) makes `always (abs(d) <= band)` equal to
 //!   `band − peak_abs_error_m` to the bit, since the peak includes the final
 //!   state; with the K step samples alone it is the margin of the samples
-//!   that today's `time_outside_band_s` counts.
+//!   that today's `time_outside_band_s` counts. Today's violation (a step
+//!   sample with |d| > band, or a diverged trial) and `not satisfied(ρ)` on
+//!   the K step samples differ only where some |d_k| equals the band
+//!   exactly (ρ = 0: inside for the band metrics, violated here) and for
+//!   diverged trials (the monitor sees the samples before the stop).
 //! - [`Formula::unit`] names the margin's unit (for a column suffix,
 //!   [`Unit::suffix`]); `None` when predicates of different units meet.
 //! - [`Monitored`] is the [`crate::Observer`] that feeds monitors from the
