@@ -60,7 +60,7 @@ fn bench_step_with(b: divan::Bencher, specs: &[&str]) {
     let path = Path::Line(Line::new(Vec2::ZERO, FRAC_PI_4).unwrap());
     let init = InitialState { position_m: Vec2::new(0.0, 2.0), heading_rad: FRAC_PI_4 + 0.1 };
     let mut monitors: Vec<Monitor> =
-        specs.iter().map(|spec| Monitor::new(&parse(spec).unwrap(), DT, STEPS).unwrap()).collect();
+        specs.iter().map(|spec| Monitor::new(&parse(spec).unwrap(), DT, STEPS + 1).unwrap()).collect();
     b.counter(ItemsCount::new(STEPS)).bench_local(|| {
         for m in monitors.iter_mut() {
             m.reset();

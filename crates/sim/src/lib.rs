@@ -21,8 +21,8 @@ pub use navigation::{Navigation, NavigationNoise, NavigationNoiseParams, Perfect
 pub use noise::GaussianSource;
 pub use record::{NoRecord, Observer, Sample, TimeSeries};
 pub use simulate::{
-    InitialState, SimConfig, SimError, simulate, simulate_lanes, simulate_lanes_with_navigation,
-    simulate_with_navigation,
+    InitialState, SimConfig, SimError, simulate, simulate_lanes, simulate_lanes_observed,
+    simulate_lanes_with_navigation, simulate_with_navigation,
 };
 pub use vehicle::{Vehicle, VehicleParams, VehicleState};
 pub use wind::{

@@ -217,6 +217,12 @@ impl MetricsAccumulator {
         }
     }
 
+    /// The number of samples observed so far.
+    #[inline]
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
     /// Records the sample at the start of step `step` (time = step·dt).
     #[inline]
     pub fn observe(&mut self, time_s: f64, d_m: f64, u_applied: f64, saturated: bool) {

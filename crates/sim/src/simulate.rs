@@ -2,10 +2,10 @@
 
 use crate::metrics::{MetricsAccumulator, TrialMetrics};
 use crate::navigation::{Navigation, PerfectNavigation};
-use crate::record::{Observer, Sample};
+use crate::record::{NoRecord, Observer, Sample};
 use crate::vehicle::{Vehicle, VehicleParams, VehicleState};
 use crate::wind::WindModel;
-use crosswind_core::{GuidanceInput, GuidanceLaw, InvalidParameter, Path, PathGeometry, Vec2};
+use crosswind_core::{GuidanceInput, GuidanceLaw, InvalidParameter, Path, PathFrame, PathGeometry, Vec2};
 use thiserror::Error;
 
 /// Why a simulation could not be configured.
@@ -127,6 +127,41 @@ impl Lane {
             self.diverged = true;
             return;
         }
+        let u_raw = self.command(t, dt, p, vg, w, frame, path, law, wind, nav);
+        let u = self.veh.clip(u_raw);
+        let saturated = u_raw.abs() > params.u_max_mps2();
+        self.acc.observe(t, d, u, saturated);
+        let gust = if observer.enabled() { wind.gust_speed_mps(t) } else { 0.0 };
+        observer.record(&self.sample(t, w, vg, &frame, u_raw, u, gust));
+        let u_turn = self.veh.roll_response(u, dt);
+        self.veh.advance(u_turn, w, dt);
+        if params.airspeed_dynamics().is_some() {
+            self.veh.update_airspeed(law.airspeed_command_mps(), dt);
+        }
+    }
+
+    /// The law's (unclipped) command at time `t` in the current state, from
+    /// the navigation solution of the true position and ground velocity.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn command<L, W, N>(
+        &self,
+        t: f64,
+        dt: f64,
+        p: Vec2,
+        vg: Vec2,
+        w: Vec2,
+        frame: PathFrame,
+        path: &Path,
+        law: &mut L,
+        wind: &mut W,
+        nav: &mut N,
+    ) -> f64
+    where
+        L: GuidanceLaw + ?Sized,
+        W: WindModel + ?Sized,
+        N: Navigation + ?Sized,
+    {
         // The law reads the navigation solution; the metrics keep the truth.
         let (p_nav, vg_nav, frame_nav) = match nav.measure(t, p, vg) {
             None => (p, vg, frame),
@@ -143,24 +178,66 @@ impl Lane {
             time_s: t,
             dt_s: dt,
         };
-        let u_raw = law.command(&input);
-        let u = self.veh.clip(u_raw);
-        let saturated = u_raw.abs() > params.u_max_mps2();
-        self.acc.observe(t, d, u, saturated);
-        observer.record(&Sample {
+        law.command(&input)
+    }
+
+    /// What an observer sees of the current state.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn sample(&self, t: f64, w: Vec2, vg: Vec2, frame: &PathFrame, u_raw: f64, u: f64, gust: f64) -> Sample {
+        let s = &self.veh.state;
+        Sample {
             time_s: t,
-            position_m: p,
-            heading_rad: self.veh.state.heading_rad,
-            cross_track_m: d,
+            position_m: s.position_m,
+            heading_rad: s.heading_rad,
+            cross_track_m: frame.cross_track_m,
             cross_track_rate_mps: frame.cross_track_rate(vg),
             command_mps2: u,
             wind_mps: w,
-        });
-        let u_turn = self.veh.roll_response(u, dt);
-        self.veh.advance(u_turn, w, dt);
-        if params.airspeed_dynamics().is_some() {
-            self.veh.update_airspeed(law.airspeed_command_mps(), dt);
+            command_unclipped_mps2: u_raw,
+            u_max_mps2: self.veh.params.u_max_mps2(),
+            heading: s.heading,
+            path_tangent: frame.tangent,
+            airspeed_mps: s.airspeed_mps,
+            ground_velocity_mps: vg,
+            gust_mps: gust,
         }
+    }
+
+    /// Hands an enabled observer the final state (see
+    /// [`Observer::record_final`]): the state the lane stopped in, at
+    /// t = (samples recorded)·dt, evaluated as step `k` would evaluate it
+    /// (wind, navigation, the law's command), without advancing anything.
+    /// The metrics are final before this is called, and the law, wind and
+    /// navigation are reset at the start of every trial, so the extra
+    /// evaluation changes no result.
+    #[allow(clippy::too_many_arguments)]
+    fn record_final<L, W, N, O>(
+        &self,
+        config: &SimConfig,
+        path: &Path,
+        law: &mut L,
+        wind: &mut W,
+        nav: &mut N,
+        observer: &mut O,
+    ) where
+        L: GuidanceLaw + ?Sized,
+        W: WindModel + ?Sized,
+        N: Navigation + ?Sized,
+        O: Observer + ?Sized,
+    {
+        if !observer.enabled() {
+            return;
+        }
+        let dt = config.dt_s;
+        let t = self.acc.steps() as f64 * dt;
+        let p = self.veh.state.position_m;
+        let w = wind.wind_mps(t, p);
+        let vg = self.veh.ground_velocity(w);
+        let frame = path.locate(p);
+        let u_raw = self.command(t, dt, p, vg, w, frame, path, law, wind, nav);
+        let u = self.veh.clip(u_raw);
+        observer.record_final(&self.sample(t, w, vg, &frame, u_raw, u, wind.gust_speed_mps(t)));
     }
 
     fn finish(self, config: &SimConfig, path: &Path) -> TrialMetrics {
@@ -176,7 +253,9 @@ impl Lane {
 /// ask the law for u, clip it to ±u_max, record, then advance the vehicle
 /// over dt with u and the wind held (zero-order hold; exact arc
 /// integration, see [`Vehicle::advance`]). A non-finite state or |d| beyond
-/// the divergence limit ends the trial with status `diverged`.
+/// the divergence limit ends the trial with status `diverged`. After the
+/// last step the observer gets the final state
+/// ([`Observer::record_final`]): K + 1 samples in all for K steps.
 ///
 /// Generic over law, wind and observer so that a campaign's loop is
 /// monomorphised and allocation-free. The law reads the true position and
@@ -228,6 +307,7 @@ where
             break;
         }
     }
+    lane.record_final(config, path, law, wind, nav, observer);
     lane.finish(config, path)
 }
 
@@ -270,6 +350,31 @@ where
     W: WindModel,
     Nv: Navigation,
 {
+    let mut observers = [NoRecord; N];
+    simulate_lanes_observed(config, vehicle, path, laws, winds, navs, initial, &mut observers)
+}
+
+/// [`simulate_lanes_with_navigation`] with one observer per lane (e.g. a
+/// trial's requirement monitors): lane i's observer sees exactly the
+/// samples, and the final sample, that [`simulate_with_navigation`] would
+/// show it for trial i alone.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_lanes_observed<L, W, Nv, O, const N: usize>(
+    config: &SimConfig,
+    vehicle: VehicleParams,
+    path: &Path,
+    laws: &mut [L; N],
+    winds: &mut [W; N],
+    navs: &mut [Nv; N],
+    initial: &[InitialState; N],
+    observers: &mut [O; N],
+) -> [TrialMetrics; N]
+where
+    L: GuidanceLaw,
+    W: WindModel,
+    Nv: Navigation,
+    O: Observer,
+{
     let mut lanes: [Lane; N] = std::array::from_fn(|i| Lane::new(config, vehicle, initial[i]));
     for i in 0..N {
         laws[i].reset();
@@ -278,11 +383,14 @@ where
     }
     for k in 0..config.steps {
         for i in 0..N {
-            lanes[i].step(k, config, path, &mut laws[i], &mut winds[i], &mut navs[i], &mut crate::record::NoRecord);
+            lanes[i].step(k, config, path, &mut laws[i], &mut winds[i], &mut navs[i], &mut observers[i]);
         }
         if lanes.iter().all(|l| l.diverged) {
             break;
         }
+    }
+    for i in 0..N {
+        lanes[i].record_final(config, path, &mut laws[i], &mut winds[i], &mut navs[i], &mut observers[i]);
     }
     std::array::from_fn(|i| lanes[i].finish(config, path))
 }
@@ -563,7 +671,8 @@ mod tests {
             init,
             &mut rec,
         );
-        assert_eq!(spy.seen.len(), rec.samples.len());
+        // The law is asked once more, for the final sample.
+        assert_eq!(spy.seen.len(), rec.samples.len() + 1);
         let n = spy.seen.len() as f64;
         let (mut ep2, mut ev2, mut frame_ok) = (0.0, 0.0, true);
         for ((p, vg, d), s) in spy.seen.iter().zip(&rec.samples) {
@@ -613,7 +722,7 @@ mod tests {
             init,
             &mut NoRecord,
         );
-        assert_eq!(again.seen, spy.seen);
+        assert_eq!(again.seen[..], spy.seen[..rec.samples.len()]);
         let mut navs = [nav.clone(), nav.clone()];
         let mut winds = [ConstantWind::towards(8.0, 2.0); 2];
         let mut laws = [Nlgl::default(); 2];

@@ -150,7 +150,7 @@ mod signal;
 mod tests;
 
 pub use formula::{Arith, Comparison, Expr, Formula, Window};
-pub use observe::Monitored;
+pub use observe::{Conversion, Monitored, TrialMonitors};
 pub use offline::{EvalError, evaluate};
 pub use online::Monitor;
 pub use parse::{ParseError, ParseErrorKind, parse, render_caret};

@@ -20,6 +20,11 @@ impl WindModel for SteadyWithGusts {
         }
         w
     }
+
+    #[inline]
+    fn gust_speed_mps(&self, time_s: f64) -> f64 {
+        super::gust_speed_of(&self.gusts, time_s)
+    }
 }
 
 #[cfg(test)]

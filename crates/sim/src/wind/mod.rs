@@ -38,6 +38,28 @@ pub trait WindModel {
 
     /// Returns the model to its state at t = 0 (to replay a trial for another law).
     fn reset(&mut self) {}
+
+    /// Speed of the discrete gusts at `time_s`, m/s: the magnitude of the
+    /// sum of the gusts' velocities (what requirements call `gust`).
+    /// Turbulence and changes of the mean wind are not gusts; they are in
+    /// the total wind only. Default: no gusts. Pure (`&self`): the step loop
+    /// calls it only for observers that read it.
+    #[inline]
+    fn gust_speed_mps(&self, _time_s: f64) -> f64 {
+        0.0
+    }
+}
+
+/// [`WindModel::gust_speed_mps`] of a list of gusts.
+#[inline]
+pub(crate) fn gust_speed_of(gusts: &[OneMinusCosineGust], time_s: f64) -> f64 {
+    match gusts {
+        [] => 0.0,
+        // One gust: its speed, exactly (a unit direction times the speed
+        // need not have that norm to the last bit).
+        [g] => g.speed_mps(time_s).abs(),
+        _ => gusts.iter().fold(Vec2::ZERO, |v, g| v + g.velocity_mps(time_s)).norm(),
+    }
 }
 
 impl<T: WindModel + ?Sized> WindModel for Box<T> {
@@ -49,5 +71,8 @@ impl<T: WindModel + ?Sized> WindModel for Box<T> {
     }
     fn reset(&mut self) {
         (**self).reset()
+    }
+    fn gust_speed_mps(&self, time_s: f64) -> f64 {
+        (**self).gust_speed_mps(time_s)
     }
 }

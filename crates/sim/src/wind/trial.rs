@@ -142,6 +142,11 @@ impl<G: GaussianSource + Clone> WindModel for TrialWind<G> {
         }
         self.lagged = None;
     }
+
+    #[inline]
+    fn gust_speed_mps(&self, time_s: f64) -> f64 {
+        super::gust_speed_of(&self.gusts, time_s)
+    }
 }
 
 #[cfg(test)]
