@@ -43,12 +43,24 @@
 //! `==` and `!=` are rejected: an equality of real signals has robustness 0
 //! wherever it holds and says nothing in between; write `abs(x - c) <= tol`.
 //!
-//! Signals (the [`Signal`] table; one sample per simulation step):
-//! `t` (s), `d` (cross-track error, m, positive left), `d_dot` (m/s), `u`
-//! (the law's command, m/s²), `u_applied` (after saturation, m/s²), `u_max`
-//! (m/s²), `heading_error_deg` (deg), `ground_speed_mps`, `airspeed_mps`,
-//! `wind_speed_mps` (m/s), `gust` (current gust speed, m/s), `band` (the
-//! campaign's band, m).
+//! Signals (the [`Signal`] table; one sample per simulation step, plus the
+//! final state; all of them the truth, not the navigation solution the law
+//! reads; [`Conversion`] computes them from a step's [`crate::Sample`]):
+//!
+//! | signal | unit | meaning |
+//! |---|---|---|
+//! | `t` | s | time since the start of the trial, k·dt |
+//! | `d` | m | cross-track error, positive left of the direction of travel |
+//! | `d_dot` | m/s | its rate n̂·v_g |
+//! | `u` | m/s² | the law's lateral-acceleration command before saturation (positive left) |
+//! | `u_applied` | m/s² | the command clipped to ±`u_max` (with the roll-lag plant, the airframe delivers a lagged version of it) |
+//! | `u_max` | m/s² | the vehicle's limit |
+//! | `heading_error_deg` | deg | the air-relative heading ψ (where the nose points) minus the direction of the path's tangent at the closest point, wrapped to (−180, 180]; positive = nose left of the path, the side of positive d. Not the course error: on the path in a crosswind it is the crab angle |
+//! | `ground_speed_mps` | m/s | \|v_g\| (airspeed along the heading plus the true wind) |
+//! | `airspeed_mps` | m/s | the current airspeed (constant unless the vehicle has airspeed dynamics) |
+//! | `wind_speed_mps` | m/s | \|true wind\| at the vehicle: mean, gusts and turbulence |
+//! | `gust` | m/s | the discrete gusts' speed, \|Σ gust velocities\| ([`crate::WindModel::gust_speed_mps`]); 0 outside gusts; turbulence and re-drawn or ramped means are not gusts |
+//! | `band` | m | the campaign's band half-width, given to the conversion |
 //!
 //! # Semantics
 //!
@@ -120,20 +132,33 @@
 //!
 //! - Sample k must be the state at t = k·dt, pushed in order; the number of
 //!   samples is fixed when the monitor is built (a trial that stops early
-//!   may call `finish` sooner). Pushing the step loop's K samples *and* the
-//!   final state (K + 1 samples) makes `always (abs(d) <= band)` equal to
-//!   `band − peak_abs_error_m` to the bit, since the peak includes the final
-//!   state; with the K step samples alone it is the margin of the samples
-//!   that today's `time_outside_band_s` counts. Today's violation (a step
-//!   sample with |d| > band, or a diverged trial) and `not satisfied(ρ)` on
-//!   the K step samples differ only where some |d_k| equals the band
-//!   exactly (ρ = 0: inside for the band metrics, violated here) and for
-//!   diverged trials (the monitor sees the samples before the stop).
+//!   may call `finish` sooner). The step loop records the K step samples
+//!   (the start of each step) and then the final state
+//!   ([`crate::Observer::record_final`]: the state after the last step, with
+//!   the command the law gives there, i.e. what step K would record), so a
+//!   monitor sees K + 1 samples; [`TrialMonitors`] sizes its monitors for
+//!   them. A diverged trial stops at the step whose |d| is beyond the limit
+//!   (or NaN) without recording it; that state is its final sample.
+//! - The band requirement `always (abs(d) <= band)` is then exactly
+//!   `band − peak_abs_error_m`, to the bit, for every trial, diverged ones
+//!   included (the peak is the max of |d| over the same K + 1 states, +∞ if
+//!   the last is not finite, and fl(band − x) is monotone in x; a NaN d has
+//!   robustness −∞ = band − ∞). Its verdict ρ > 0 and today's "no violation"
+//!   (`time_outside_band_s == 0` and not diverged) differ only
+//!   (a) where some |d_k| equals the band exactly (ρ = 0: inside for the band
+//!   metrics, violated here), (b) where the final state alone is outside the
+//!   band (the metrics count the K step samples outside, the peak counts
+//!   the final state too: violated here, not there), and (c) for a diverged
+//!   trial whose |d| stayed below the band, possible only with a
+//!   divergence limit below the band.
+//! - [`Monitored`] is the [`crate::Observer`] that feeds monitors from the
+//!   step loop, with a conversion from a step's [`crate::Sample`] (usually
+//!   [`Conversion::convert`], which computes only the signals the formulas
+//!   read); [`TrialMonitors`] holds a trial's monitors and builds it
+//!   (`simulate(…, &mut monitors.observer(NoRecord))`). For lock-step lanes,
+//!   one per lane ([`crate::simulate_lanes_observed`]).
 //! - [`Formula::unit`] names the margin's unit (for a column suffix,
 //!   [`Unit::suffix`]); `None` when predicates of different units meet.
-//! - [`Monitored`] is the [`crate::Observer`] that feeds monitors from the
-//!   step loop (`simulate(…, &mut Monitored { … })`), with the caller's
-//!   conversion from a step's [`crate::Sample`].
 //! - Errors: [`ParseError::render`] (and [`render_caret`] with
 //!   [`DiscretizeError::column`]) print the spec with a caret under the
 //!   offending column.

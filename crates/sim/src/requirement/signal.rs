@@ -113,13 +113,13 @@ signals! {
     D d Metre "Cross-track error, m, positive left of the path.";
     DDot d_dot MetrePerSecond "Rate of the cross-track error, m/s.";
     U u MetrePerSecond2 "The law's lateral-acceleration command before saturation, m/s² (positive left).";
-    UApplied u_applied MetrePerSecond2 "The command after saturation, m/s².";
-    UMax u_max MetrePerSecond2 "The saturation limit, m/s².";
-    HeadingErrorDeg heading_error_deg Degree "Heading minus the path's tangent direction, deg.";
-    GroundSpeed ground_speed_mps MetrePerSecond "Ground speed, m/s.";
-    Airspeed airspeed_mps MetrePerSecond "Airspeed, m/s.";
-    WindSpeed wind_speed_mps MetrePerSecond "Speed of the true wind, m/s.";
-    Gust gust MetrePerSecond "Current gust speed, m/s (0 outside gusts).";
+    UApplied u_applied MetrePerSecond2 "The command after clipping to ±u_max (before any roll lag), m/s².";
+    UMax u_max MetrePerSecond2 "The vehicle's saturation limit, m/s².";
+    HeadingErrorDeg heading_error_deg Degree "Air-relative heading minus the path's direction of travel, deg, in (−180, 180], positive = nose left of the path.";
+    GroundSpeed ground_speed_mps MetrePerSecond "Ground speed |v_g|, m/s.";
+    Airspeed airspeed_mps MetrePerSecond "Current airspeed, m/s (constant without airspeed dynamics).";
+    WindSpeed wind_speed_mps MetrePerSecond "Speed of the true wind at the vehicle (mean, gusts and turbulence), m/s.";
+    Gust gust MetrePerSecond "Speed of the discrete gusts (the magnitude of their summed velocity), m/s; 0 outside gusts, turbulence excluded.";
     Band band Metre "The campaign's band half-width, m.";
 }
 
