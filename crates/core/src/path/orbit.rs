@@ -88,7 +88,10 @@ impl Orbit {
     fn radial_unit(&self, position_m: Vec2) -> (Vec2, f64) {
         let r = position_m - self.centre_m;
         let dist = r.norm();
-        if dist > 0.0 { (r * (1.0 / dist), dist) } else { (Vec2::new(1.0, 0.0), 0.0) }
+        // At the centre itself û is undefined (see above); a NaN position
+        // must stay NaN, so that the loop sees the trial diverge, rather than
+        // be taken for the centre.
+        if dist > 0.0 || dist.is_nan() { (r * (1.0 / dist), dist) } else { (Vec2::new(1.0, 0.0), 0.0) }
     }
 }
 
@@ -138,6 +141,18 @@ mod tests {
 
     fn orbit(direction: OrbitDirection) -> Orbit {
         Orbit::new(Vec2::ZERO, 250.0, direction).unwrap()
+    }
+
+    #[test]
+    fn a_nan_position_gives_a_nan_error_not_the_centre() {
+        // A diverged state must not look like a vehicle at the centre
+        // (|d| = radius, finite), or the loop would never flag it.
+        for p in [Vec2::new(f64::NAN, 0.0), Vec2::new(0.0, f64::NAN)] {
+            let f = orbit(OrbitDirection::Clockwise).locate(p);
+            assert!(f.cross_track_m.is_nan(), "{f:?}");
+        }
+        // The centre itself keeps its convention: d = ±radius.
+        assert_eq!(orbit(OrbitDirection::Clockwise).locate(Vec2::ZERO).cross_track_m.abs(), 250.0);
     }
 
     #[test]
