@@ -139,6 +139,7 @@
 //!   offending column.
 
 mod formula;
+mod fused;
 mod observe;
 mod offline;
 mod online;

@@ -13,6 +13,7 @@
 //! the offline definition's to the bit.
 
 use super::formula::{Comparison, Expr, Formula, canonical, predicate};
+use super::fused::Fused;
 use super::plan::{DiscretizeError, Op, Plan, discretize};
 use super::signal::{Signal, SignalSample};
 
@@ -29,6 +30,8 @@ use super::signal::{Signal, SignalSample};
 /// to the end.
 #[derive(Debug, Clone)]
 pub struct Monitor {
+    /// The fused form, when the plan has one (then `nodes` is empty).
+    fused: Option<Fused>,
     nodes: Vec<Node>,
     planned: usize,
     pushed: usize,
@@ -225,6 +228,16 @@ impl Monitor {
     /// A monitor for a plan (see [`discretize`]).
     pub fn from_plan(plan: &Plan) -> Self {
         let p = &plan.nodes;
+        if let Some(f) = Fused::from_plan(plan) {
+            return Self {
+                fused: Some(f),
+                nodes: Vec::new(),
+                planned: plan.samples,
+                pushed: 0,
+                ended: false,
+                result: None,
+            };
+        }
         let nodes = p
             .iter()
             .map(|n| {
@@ -298,11 +311,14 @@ impl Monitor {
                 Node { lo: n.lo, hi: n.hi, next_out: n.lo, out: None, done: false, state }
             })
             .collect();
-        Self { nodes, planned: plan.samples, pushed: 0, ended: false, result: None }
+        Self { fused: None, nodes, planned: plan.samples, pushed: 0, ended: false, result: None }
     }
 
     /// Ready for a new trial of the same length; allocates nothing.
     pub fn reset(&mut self) {
+        if let Some(f) = &mut self.fused {
+            f.reset();
+        }
         for n in &mut self.nodes {
             n.next_out = n.lo;
             n.out = None;
@@ -335,6 +351,12 @@ impl Monitor {
         self.result = None;
     }
 
+    /// Whether the monitor runs in the fused form (for tests).
+    #[cfg(test)]
+    pub(crate) fn is_fused(&self) -> bool {
+        self.fused.is_some()
+    }
+
     /// The number of samples the monitor was sized for.
     pub fn planned_samples(&self) -> usize {
         self.planned
@@ -352,6 +374,16 @@ impl Monitor {
         assert!(self.pushed < self.planned, "Monitor::push beyond the planned {} samples", self.planned);
         let j = self.pushed;
         self.pushed += 1;
+        match &mut self.fused {
+            Some(f) => f.push(sample, j),
+            None => self.push_general(sample, j),
+        }
+    }
+
+    // Out of line: the general engine's round is large, and inlined here it
+    // would make every fused push pay its prologue.
+    #[inline(never)]
+    fn push_general(&mut self, sample: &SignalSample, j: usize) {
         self.round::<false>(Some((sample, j)));
     }
 
@@ -362,6 +394,12 @@ impl Monitor {
             return None;
         }
         self.ended = true;
+        if let Some(f) = &mut self.fused {
+            if self.result.is_none() {
+                self.result = Some(f.finish(self.pushed - 1));
+            }
+            return self.result;
+        }
         // Each round moves at least one pending value one operator up, and
         // no operator holds more than `planned` values: a bound for a bug.
         let bound = (self.nodes.len() + 1) * (self.planned + 2);
@@ -378,16 +416,18 @@ impl Monitor {
     /// `push`, `finish` and `reset`).
     #[doc(hidden)]
     pub fn buffer_capacity(&self) -> usize {
-        self.nodes
-            .iter()
-            .map(|n| match &n.state {
-                State::Pred { .. } | State::Not { .. } => 0,
-                State::Binary { lq, rq, .. } => lq.capacity() + rq.capacity(),
-                State::Sliding { wedge, .. } => wedge.capacity(),
-                State::ToEnd { store, .. } => store.capacity(),
-                State::Until { phi, psi, .. } => phi.capacity() + psi.capacity(),
-            })
-            .sum()
+        self.fused.as_ref().map_or(0, Fused::capacity)
+            + self
+                .nodes
+                .iter()
+                .map(|n| match &n.state {
+                    State::Pred { .. } | State::Not { .. } => 0,
+                    State::Binary { lq, rq, .. } => lq.capacity() + rq.capacity(),
+                    State::Sliding { wedge, .. } => wedge.capacity(),
+                    State::ToEnd { store, .. } => store.capacity(),
+                    State::Until { phi, psi, .. } => phi.capacity() + psi.capacity(),
+                })
+                .sum::<usize>()
     }
 
     /// One round; `END` (the flush at the end of the trial) is a constant

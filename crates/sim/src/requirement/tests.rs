@@ -333,13 +333,94 @@ fn online_equals_offline_on_trials_much_longer_than_the_windows() {
 #[test]
 fn monitor_buffers_stay_bounded_by_the_windows() {
     // 60 s at dt = 0.01: the recover requirement holds a 15 s and a 5 s
-    // wedge, not the trial; the hold requirement keeps one running minimum.
+    // window, not the trial; the hold requirement keeps one running minimum
+    // and a block of predicate values.
     let n = 6001;
-    let m = Monitor::new(&parse("always[10, end] (abs(d) <= 4)").unwrap(), 0.01, n).unwrap();
-    assert!(m.buffer_capacity() <= 8, "{}", m.buffer_capacity());
+    let hold = Monitor::new(&parse("always[10, end] (abs(d) <= 4)").unwrap(), 0.01, n).unwrap();
+    assert!(hold.is_fused());
+    assert!(hold.buffer_capacity() <= 64, "{}", hold.buffer_capacity());
     let recover = parse("always (gust > 0.5 -> eventually[0, 15] always[0, 5] (abs(d) <= band))").unwrap();
     let m = Monitor::new(&recover, 0.01, n).unwrap();
-    // The gust side waits 20 s (2001 values) for the other; wedges of 1501 and 501 samples.
-    // Capacities are powers of two.
-    assert!(m.buffer_capacity() <= 2048 + 2048 + 512 + 16, "{}", m.buffer_capacity());
+    assert!(m.is_fused());
+    // The gust side waits 20 s (2000 values, and a block) for the other; van
+    // Herk buffers of 1501 and 501 samples; two blocks of 64.
+    assert!(m.buffer_capacity() <= 2000 + 64 + 2 + 1501 + 501 + 2 * 64, "{}", m.buffer_capacity());
+    // The general engine (an `until`): wedges and queues, not the trial.
+    let m = Monitor::new(&parse("always (d > 0 until[0, 5] abs(d) <= band)").unwrap(), 0.01, n).unwrap();
+    assert!(!m.is_fused());
+    assert!(m.buffer_capacity() <= 4 * 1024, "{}", m.buffer_capacity());
+}
+
+/// A formula of the shapes the fused form takes (`fused.rs`): a top-level
+/// window over a chain (a predicate under negations and bounded windows) or
+/// over the min/max of two chains.
+fn random_fused_formula(rng: &mut SplitMix64, dt: f64) -> String {
+    let bounded = |rng: &mut SplitMix64| loop {
+        let w = random_window(rng, dt);
+        if !w.is_empty() && !w.contains("end") {
+            return w;
+        }
+    };
+    let chain = |rng: &mut SplitMix64| {
+        let op = ["<", "<=", ">", ">="][rng.below(4) as usize];
+        let mut f = format!("({} {op} {})", random_expr(rng, 2), random_expr(rng, 1));
+        for _ in 0..rng.below(4) {
+            f = match rng.below(3) {
+                0 => format!("(not {f})"),
+                1 => format!("(always{} {f})", bounded(rng)),
+                _ => format!("(eventually{} {f})", bounded(rng)),
+            };
+        }
+        f
+    };
+    let body = match rng.below(4) {
+        0 => chain(rng),
+        1 => format!("({} and {})", chain(rng), chain(rng)),
+        2 => format!("({} or {})", chain(rng), chain(rng)),
+        _ => format!("({} -> {})", chain(rng), chain(rng)),
+    };
+    let top = if rng.below(3) == 0 { "eventually" } else { "always" };
+    format!("{top}{} {body}", random_window(rng, dt))
+}
+
+#[test]
+fn fused_form_equals_offline_to_the_bit() {
+    let mut rng = SplitMix64(0xF05E);
+    let mut fused = 0;
+    for trial in 0..3000 {
+        let dt = [0.1, 0.25, 0.5, 1.0][rng.below(4) as usize];
+        let spec = random_fused_formula(&mut rng, dt);
+        let f = parse(&spec).unwrap_or_else(|e| panic!("{}", e.render(&spec)));
+        // Short trials (windows longer than the trial, partial blocks) and
+        // long ones (many blocks of the van Herk buffers and of 64 samples).
+        let n = if trial % 3 == 0 { 100 + rng.below(700) as usize } else { 1 + rng.below(90) as usize };
+        let s = random_signals(&mut rng, dt, n);
+        let off = match evaluate(&f, dt, s.as_slice()) {
+            Ok(v) => v,
+            Err(EvalError::Discretize(DiscretizeError::EmptyWindow { .. })) => continue,
+            Err(e) => panic!("{spec}: {e}"),
+        };
+        let mut mon = Monitor::new(&f, dt, n).unwrap();
+        fused += usize::from(mon.is_fused());
+        for x in &s {
+            mon.push(x);
+        }
+        assert_eq!(mon.finish().unwrap().to_bits(), off.to_bits(), "{spec} on {n} samples at dt {dt}");
+        // Stopped early, then reused after a reset.
+        let m = 1 + rng.below(n as u64) as usize;
+        let mut mon = Monitor::new(&f, dt, n + rng.below(20) as usize).unwrap();
+        for x in &s[..m] {
+            mon.push(x);
+        }
+        let off_m = evaluate(&f, dt, &s[..m]).unwrap();
+        assert_eq!(mon.finish().unwrap().to_bits(), off_m.to_bits(), "{spec}: first {m} of {n} samples");
+        mon.reset();
+        for x in &s {
+            mon.push(x);
+        }
+        assert_eq!(mon.finish().unwrap().to_bits(), off.to_bits(), "{spec} after reset");
+    }
+    // The others are short trials where an inner window reaches past the
+    // end (the plan makes it an `[a, end]`) or formulas with empty windows.
+    assert!(fused > 1500, "only {fused} formulas took the fused form");
 }

@@ -1,0 +1,573 @@
+//! The fused online form of the common requirement shapes: no per-operator
+//! rounds, windows by van Herk / Gil–Werman.
+//!
+//! A plan qualifies when its root is a window over the whole requirement
+//! (`always[a, b] body` or `eventually[a, b] body` at the top, so the root
+//! needs its value at sample 0 only, a running min/max of `body`) and `body`
+//! is a *chain* or the min/max of two chains. A chain is a predicate
+//! followed by negations and bounded windows (`[a, b]`, b finite), each
+//! applied to the one before: every stage has a constant delay, so each
+//! push moves one value through each stage, in place, with no queue
+//! between stages except the one ring that lines the faster chain of a
+//! min/max up with the slower one. `always (gust > 0.5 -> eventually[0, 15]
+//! always[0, 5] (abs(d) <= band))`, `always[10, end] (abs(d) <= 4)` and
+//! `always (eventually[0, 2] (abs(u_applied) < u_max))` all qualify; any
+//! other plan uses the general engine of `online.rs`.
+//!
+//! A window of w samples uses the van Herk / Gil–Werman algorithm (van Herk
+//! 1992, "A fast algorithm for local minimum and maximum filters on
+//! rectangular and octagonal kernels", Pattern Recognit. Lett. 13(7);
+//! Gil & Werman 1993, "Computing 2-D min, median, and max filters", IEEE
+//! TPAMI 15(5)): the input is cut into blocks of w samples; a window
+//! [m, m + w − 1] covers the suffix of m's block from m and the prefix of the
+//! next block to m + w − 1. A running prefix min/max of the current block is
+//! kept per sample; when a block is complete its suffix minima are computed
+//! in one backward pass, in place. Each sample costs three comparisons, with
+//! no data-dependent branch (Lemire's wedge pops a data-dependent number of
+//! values), and two blocks of storage. At the end of the trial the suffixes
+//! of the partial last block give the truncated windows. Minima and maxima
+//! are exact and every value is canonical (no NaN, no −0), so the result is
+//! the same bits as the offline definition's.
+
+use super::formula::{Comparison, Expr, canonical};
+use super::plan::{Op, Plan, PlanNode};
+use super::signal::{Signal, SignalSample};
+
+#[inline(always)]
+fn pick(max: bool, x: f64, y: f64) -> f64 {
+    // Values are never NaN here (canonical), and ±0 never meet (no −0), so
+    // the plain comparison is the exact min/max.
+    if max {
+        if x > y { x } else { y }
+    } else if x < y {
+        x
+    } else {
+        y
+    }
+}
+
+#[inline(always)]
+fn identity(max: bool) -> f64 {
+    if max { f64::NEG_INFINITY } else { f64::INFINITY }
+}
+
+/// A signal read without the general accessor's call.
+#[inline(always)]
+fn read(s: &SignalSample, sig: Signal) -> f64 {
+    match sig {
+        Signal::T => s.t,
+        Signal::D => s.d,
+        Signal::DDot => s.d_dot,
+        Signal::U => s.u,
+        Signal::UApplied => s.u_applied,
+        Signal::UMax => s.u_max,
+        Signal::HeadingErrorDeg => s.heading_error_deg,
+        Signal::GroundSpeed => s.ground_speed_mps,
+        Signal::Airspeed => s.airspeed_mps,
+        Signal::WindSpeed => s.wind_speed_mps,
+        Signal::Gust => s.gust,
+        Signal::Band => s.band,
+    }
+}
+
+/// A predicate's robustness in closed form for the common shapes
+/// (`abs(x) <= c`, `abs(x) < y`, `x > c`, …), with one dispatch per sample
+/// instead of an expression walk. The same operations in the same order as
+/// [`Expr::eval`] and `predicate`, so the same bits.
+#[derive(Debug, Clone)]
+enum Pred {
+    /// c − |x|
+    ConstMinusAbs(f64, Signal),
+    /// y − |x|
+    SignalMinusAbs(Signal, Signal),
+    /// x − c
+    SignalMinusConst(Signal, f64),
+    /// c − x
+    ConstMinusSignal(f64, Signal),
+    /// rhs − lhs (`lhs < rhs`) or lhs − rhs.
+    General { lhs: Expr, less: bool, rhs: Expr },
+}
+
+impl Pred {
+    fn new(lhs: &Expr, op: Comparison, rhs: &Expr) -> Self {
+        let less = matches!(op, Comparison::Lt | Comparison::Le);
+        // The robustness is `hi − lo`: rhs − lhs for `<`, lhs − rhs for `>`.
+        let (lo, hi) = if less { (lhs, rhs) } else { (rhs, lhs) };
+        let abs_signal = |e: &Expr| match e {
+            Expr::Abs(inner) => match **inner {
+                Expr::Signal(s) => Some(s),
+                _ => None,
+            },
+            _ => None,
+        };
+        match (abs_signal(lo), lo, hi) {
+            (Some(x), _, Expr::Const(c)) => Pred::ConstMinusAbs(*c, x),
+            (Some(x), _, Expr::Signal(y)) => Pred::SignalMinusAbs(*y, x),
+            (None, Expr::Const(c), Expr::Signal(x)) => Pred::SignalMinusConst(*x, *c),
+            (None, Expr::Signal(x), Expr::Const(c)) => Pred::ConstMinusSignal(*c, *x),
+            _ => Pred::General { lhs: lhs.clone(), less, rhs: rhs.clone() },
+        }
+    }
+
+    #[inline(always)]
+    fn eval(&self, s: &SignalSample) -> f64 {
+        canonical(match self {
+            Pred::ConstMinusAbs(c, x) => c - read(s, *x).abs(),
+            Pred::SignalMinusAbs(y, x) => read(s, *y) - read(s, *x).abs(),
+            Pred::SignalMinusConst(x, c) => read(s, *x) - c,
+            Pred::ConstMinusSignal(c, x) => c - read(s, *x),
+            Pred::General { lhs, less, rhs } => {
+                let (l, r) = (lhs.eval(s), rhs.eval(s));
+                if *less { r - l } else { l - r }
+            }
+        })
+    }
+}
+
+/// One stage of a chain.
+#[derive(Debug, Clone)]
+enum Stage {
+    Neg,
+    Slide(Slide),
+}
+
+/// The van Herk / Gil–Werman min/max over the windows [m, m + w − 1] of the
+/// stage's input (m counted from the input's first value), for `len`
+/// outputs.
+///
+/// One buffer of w values serves both blocks: at position p of the current
+/// block the window needs the previous block's suffix from p + 1 on, so the
+/// new input takes slot p, whose suffix was last needed one input earlier.
+#[derive(Debug, Clone)]
+struct Slide {
+    max: bool,
+    w: usize,
+    /// The sample index of the first output, and the number of outputs.
+    lo: usize,
+    len: usize,
+    /// Slots `..pos`: the current block's inputs; `pos..`: the previous
+    /// block's suffix minima (maxima).
+    buf: Box<[f64]>,
+    pos: usize,
+    /// min/max of the current block so far.
+    prefix: f64,
+    fed: usize,
+    emitted: usize,
+    closed: bool,
+}
+
+impl Slide {
+    fn new(max: bool, w: usize, lo: usize, len: usize) -> Self {
+        Self {
+            max,
+            w,
+            lo,
+            len,
+            buf: vec![0.0; w].into_boxed_slice(),
+            pos: 0,
+            prefix: identity(max),
+            fed: 0,
+            emitted: 0,
+            closed: false,
+        }
+    }
+
+    fn reset(&mut self) {
+        (self.pos, self.prefix, self.fed, self.emitted, self.closed) = (0, identity(self.max), 0, 0, false);
+    }
+
+    /// Suffix min/max of `buf[..to]`, in place.
+    fn suffixes(&mut self, to: usize) {
+        let max = self.max;
+        let mut acc = identity(max);
+        if max {
+            for x in self.buf[..to].iter_mut().rev() {
+                acc = pick(true, acc, *x);
+                *x = acc;
+            }
+        } else {
+            for x in self.buf[..to].iter_mut().rev() {
+                acc = pick(false, acc, *x);
+                *x = acc;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn feed(&mut self, x: f64) -> Option<f64> {
+        let (w, max, pos) = (self.w, self.max, self.pos);
+        self.prefix = if pos == 0 { x } else { pick(max, self.prefix, x) };
+        self.fed += 1;
+        let out = if pos == w - 1 {
+            // The block is complete: its window is the block itself.
+            self.buf[pos] = x;
+            self.suffixes(w);
+            Some(self.prefix)
+        } else if self.fed >= w {
+            // The previous block's suffix from pos + 1, this one's prefix.
+            let suffix = self.buf[pos + 1];
+            self.buf[pos] = x;
+            Some(pick(max, suffix, self.prefix))
+        } else {
+            self.buf[pos] = x;
+            None
+        };
+        self.pos = if pos + 1 == w { 0 } else { pos + 1 };
+        match out {
+            Some(v) if self.emitted < self.len => {
+                self.emitted += 1;
+                Some(v)
+            }
+            _ => None,
+        }
+    }
+
+    /// Feeds `data` in order and writes the outputs over its front (an
+    /// output never runs ahead of its input); returns their number.
+    #[inline(always)]
+    fn run(&mut self, data: &mut [f64]) -> usize {
+        if self.max { self.run_as::<true>(data) } else { self.run_as::<false>(data) }
+    }
+
+    fn run_as<const MAX: bool>(&mut self, data: &mut [f64]) -> usize {
+        let w = self.w;
+        let n = data.len();
+        let (mut i, mut m) = (0, 0);
+        while i < n {
+            // Inputs that stay inside the current block without completing
+            // it, each of which emits: one store, two comparisons.
+            let seg = (w - 1 - self.pos).min(n - i);
+            if seg > 0 && self.fed + 1 >= w && self.emitted + seg <= self.len {
+                let pos = self.pos;
+                let buf = &mut self.buf[pos..pos + seg + 1];
+                let mut p = if pos == 0 { identity(MAX) } else { self.prefix };
+                for j in 0..seg {
+                    let x = data[i + j];
+                    p = pick(MAX, p, x);
+                    let out = pick(MAX, buf[j + 1], p);
+                    buf[j] = x;
+                    data[m + j] = out;
+                }
+                self.prefix = p;
+                self.pos += seg;
+                self.fed += seg;
+                self.emitted += seg;
+                i += seg;
+                m += seg;
+            } else {
+                if let Some(y) = self.feed(data[i]) {
+                    data[m] = y;
+                    m += 1;
+                }
+                i += 1;
+            }
+        }
+        m
+    }
+
+    /// The next output after the input ended, for outputs up to `limit`
+    /// (exclusive; at most `len`): windows truncated at the last input, empty
+    /// ones the identity.
+    fn flush_next(&mut self, limit: usize) -> Option<f64> {
+        let m = self.emitted;
+        if m >= limit.min(self.len) {
+            return None;
+        }
+        let (w, max, pos) = (self.w, self.max, self.pos);
+        if !self.closed {
+            self.suffixes(pos);
+            self.closed = true;
+        }
+        let start = self.fed - pos; // of the partial block
+        let v = if m >= self.fed {
+            identity(max)
+        } else if m >= start {
+            self.buf[m - start]
+        } else {
+            // In the previous, complete block, at a slot after `pos` (m is
+            // at least fed − w + 1, the first output not yet emitted).
+            let s = self.buf[m + w - start];
+            if pos > 0 { pick(max, s, self.prefix) } else { s }
+        };
+        self.emitted += 1;
+        Some(v)
+    }
+}
+
+/// A predicate and the stages applied to it; outputs k = `lo`, `lo + 1`, …
+#[derive(Debug, Clone)]
+struct Chain {
+    pred: Pred,
+    pred_lo: usize,
+    pred_hi: usize,
+    stages: Vec<Stage>,
+    lo: usize,
+    /// The chain's output for sample k is known after sample k + delay.
+    delay: usize,
+    next_out: usize,
+    /// Predicate values not yet run through the stages.
+    block: Box<[f64]>,
+    filled: usize,
+}
+
+/// Samples per block: the stages run once per block, each over the whole
+/// block, so the per-sample work is a predicate and a store.
+pub(crate) const BLOCK: usize = 64;
+
+impl Chain {
+    /// The chain whose top is plan node `i`, if it is one.
+    fn from_plan(p: &[PlanNode], mut i: usize) -> Option<Self> {
+        let lo = p[i].lo;
+        let delay = p[i].delay?;
+        let mut stages = Vec::new();
+        loop {
+            let n = &p[i];
+            match &n.op {
+                Op::Pred(l, op, r) => {
+                    stages.reverse();
+                    return Some(Chain {
+                        pred: Pred::new(l, *op, r),
+                        pred_lo: n.lo,
+                        pred_hi: n.hi,
+                        stages,
+                        lo,
+                        delay,
+                        next_out: lo,
+                        block: vec![0.0; BLOCK].into_boxed_slice(),
+                        filled: 0,
+                    });
+                }
+                Op::Not(c) => {
+                    stages.push(Stage::Neg);
+                    i = *c;
+                }
+                Op::Window { child, a, b: Some(b), max } => {
+                    stages.push(Stage::Slide(Slide::new(*max, b - a + 1, n.lo, n.len())));
+                    i = *child;
+                }
+                _ => return None,
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.next_out = self.lo;
+        self.filled = 0;
+        for s in &mut self.stages {
+            if let Stage::Slide(s) = s {
+                s.reset();
+            }
+        }
+    }
+
+    fn capacity(&self) -> usize {
+        self.block.len()
+            + self.stages.iter().map(|s| if let Stage::Slide(s) = s { s.buf.len() } else { 0 }).sum::<usize>()
+    }
+
+    /// Passes `v` through the stages from `from` on; the chain's output, if
+    /// one comes out.
+    #[inline(always)]
+    fn deliver(&mut self, from: usize, mut v: f64) -> Option<(usize, f64)> {
+        for s in &mut self.stages[from..] {
+            v = match s {
+                Stage::Neg => canonical(-v),
+                Stage::Slide(s) => s.feed(v)?,
+            };
+        }
+        let k = self.next_out;
+        self.next_out += 1;
+        Some((k, v))
+    }
+
+    /// Evaluates the predicate at sample `j` into the block.
+    #[inline(always)]
+    fn push(&mut self, s: &SignalSample, j: usize) {
+        if j >= self.pred_lo && j <= self.pred_hi {
+            self.block[self.filled] = self.pred.eval(s);
+            self.filled += 1;
+        }
+    }
+
+    /// Runs the block's predicate values through the stages, one stage at a
+    /// time over the whole block, in place (a stage emits at most one output
+    /// per input, never ahead of it), and gives the chain's outputs to `sink`.
+    #[inline(always)]
+    fn process(&mut self, mut sink: impl FnMut(usize, f64)) {
+        let mut n = self.filled;
+        self.filled = 0;
+        let block = &mut self.block[..n];
+        for stage in &mut self.stages {
+            match stage {
+                Stage::Neg => {
+                    for x in block[..n].iter_mut() {
+                        *x = canonical(-*x);
+                    }
+                }
+                Stage::Slide(s) => n = s.run(&mut block[..n]),
+            }
+        }
+        for (i, &v) in block[..n].iter().enumerate() {
+            sink(self.next_out + i, v);
+        }
+        self.next_out += n;
+    }
+
+    /// Every output left after sample `last`, in order, to `sink`.
+    fn finish(&mut self, last: usize, mut sink: impl FnMut(usize, f64)) {
+        self.process(&mut sink);
+        for i in 0..self.stages.len() {
+            let Stage::Slide(s) = &self.stages[i] else { continue };
+            // This stage's outputs for samples up to `last`; the stages above
+            // it are fed in turn, as in a push.
+            let n = if s.lo > last { 0 } else { last - s.lo + 1 };
+            while let Some(y) = match &mut self.stages[i] {
+                Stage::Slide(s) => s.flush_next(n),
+                Stage::Neg => None,
+            } {
+                if let Some((k, v)) = self.deliver(i + 1, y) {
+                    sink(k, v);
+                }
+            }
+        }
+    }
+}
+
+/// What the root reduces: one chain, or the min/max of two.
+#[derive(Debug, Clone)]
+enum Body {
+    One(Chain),
+    /// `fast` has the smaller delay; its outputs wait in `ring` for `slow`'s.
+    Two {
+        max: bool,
+        fast: Chain,
+        slow: Chain,
+        ring: Ring,
+    },
+}
+
+/// The faster chain's outputs, in order, until the slower one's come out.
+#[derive(Debug, Clone)]
+struct Ring {
+    buf: Box<[f64]>,
+    write: usize,
+    read: usize,
+}
+
+impl Ring {
+    #[inline(always)]
+    fn put(&mut self, v: f64) {
+        self.buf[self.write] = v;
+        self.write = if self.write + 1 == self.buf.len() { 0 } else { self.write + 1 };
+    }
+    #[inline(always)]
+    fn take(&mut self) -> f64 {
+        let v = self.buf[self.read];
+        self.read = if self.read + 1 == self.buf.len() { 0 } else { self.read + 1 };
+        v
+    }
+}
+
+/// A plan in fused form: the root's running min/max over its body's outputs.
+#[derive(Debug, Clone)]
+pub(crate) struct Fused {
+    max: bool,
+    acc: f64,
+    body: Body,
+}
+
+impl Fused {
+    /// The fused form of `plan`, if it has one of the shapes of the module doc.
+    pub(crate) fn from_plan(plan: &Plan) -> Option<Self> {
+        let p = &plan.nodes;
+        let root = p.last()?;
+        let Op::Window { child, max, .. } = root.op else { return None };
+        if root.lo != 0 || root.hi != 0 {
+            return None;
+        }
+        let body = match p[child].op {
+            Op::Binary { l, r, max } => {
+                let (l, r) = (Chain::from_plan(p, l)?, Chain::from_plan(p, r)?);
+                let (fast, slow) = if l.delay <= r.delay { (l, r) } else { (r, l) };
+                // The slower chain's output k comes `slow.delay − fast.delay`
+                // samples after the faster one's, plus up to a block; at the
+                // end of the trial the faster one runs ahead by all its
+                // pending outputs, at most `slow.delay` + a block.
+                let cap = slow.delay + BLOCK + 2;
+                Body::Two { max, fast, slow, ring: Ring { buf: vec![0.0; cap].into_boxed_slice(), write: 0, read: 0 } }
+            }
+            _ => Body::One(Chain::from_plan(p, child)?),
+        };
+        Some(Self { max, acc: identity(max), body })
+    }
+
+    pub(crate) fn reset(&mut self) {
+        self.acc = identity(self.max);
+        match &mut self.body {
+            Body::One(c) => c.reset(),
+            Body::Two { fast, slow, ring, .. } => {
+                fast.reset();
+                slow.reset();
+                (ring.write, ring.read) = (0, 0);
+            }
+        }
+    }
+
+    pub(crate) fn capacity(&self) -> usize {
+        match &self.body {
+            Body::One(c) => c.capacity(),
+            Body::Two { fast, slow, ring, .. } => fast.capacity() + slow.capacity() + ring.buf.len(),
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn push(&mut self, s: &SignalSample, j: usize) {
+        let at_block_end = (j + 1).is_multiple_of(BLOCK);
+        match &mut self.body {
+            Body::One(c) => {
+                c.push(s, j);
+                if at_block_end {
+                    self.process();
+                }
+            }
+            Body::Two { fast, slow, .. } => {
+                fast.push(s, j);
+                slow.push(s, j);
+                if at_block_end {
+                    self.process();
+                }
+            }
+        }
+    }
+
+    /// Runs the blocks; the faster chain first, so that its outputs are in
+    /// the ring when the slower one's come out.
+    #[inline(never)]
+    fn process(&mut self) {
+        let rmax = self.max;
+        let acc = &mut self.acc;
+        match &mut self.body {
+            Body::One(c) => c.process(|_, v| *acc = pick(rmax, *acc, v)),
+            Body::Two { max, fast, slow, ring } => {
+                let max = *max;
+                fast.process(|_, v| ring.put(v));
+                slow.process(|_, v| *acc = pick(rmax, *acc, pick(max, ring.take(), v)));
+            }
+        }
+    }
+
+    /// ρ(φ, 0) once sample `last` was the last one pushed.
+    pub(crate) fn finish(&mut self, last: usize) -> f64 {
+        let rmax = self.max;
+        let acc = &mut self.acc;
+        match &mut self.body {
+            Body::One(c) => c.finish(last, |_, v| *acc = pick(rmax, *acc, v)),
+            Body::Two { max, fast, slow, ring } => {
+                let max = *max;
+                fast.finish(last, |_, v| ring.put(v));
+                slow.finish(last, |_, v| *acc = pick(rmax, *acc, pick(max, ring.take(), v)));
+            }
+        }
+        *acc
+    }
+}
