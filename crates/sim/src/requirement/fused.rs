@@ -124,6 +124,57 @@ impl Pred {
     }
 }
 
+/// Suffix min/max of `x`, in place. A running min is a chain of dependent
+/// comparisons (each waits for the one before: its latency, not the
+/// processor's throughput, sets the pace), so the block is cut in four
+/// quarters scanned side by side, and the three first are then combined
+/// with the minimum of what follows them (independent comparisons). The
+/// same minima of the same values, so the same bits.
+fn suffixes_as<const MAX: bool>(x: &mut [f64]) {
+    let n = x.len();
+    let q = n / 4;
+    if q < 8 {
+        let mut acc = identity(MAX);
+        for v in x.iter_mut().rev() {
+            acc = pick(MAX, acc, *v);
+            *v = acc;
+        }
+        return;
+    }
+    let (a, rest) = x.split_at_mut(q);
+    let (b, rest) = rest.split_at_mut(q);
+    let (c, d) = rest.split_at_mut(q);
+    // d is the longest (n − 3q ≥ q): its extra head first, from the end.
+    let mut acc_d = identity(MAX);
+    for v in d[q..].iter_mut().rev() {
+        acc_d = pick(MAX, acc_d, *v);
+        *v = acc_d;
+    }
+    let (mut acc_a, mut acc_b, mut acc_c) = (identity(MAX), identity(MAX), identity(MAX));
+    for i in (0..q).rev() {
+        acc_a = pick(MAX, acc_a, a[i]);
+        a[i] = acc_a;
+        acc_b = pick(MAX, acc_b, b[i]);
+        b[i] = acc_b;
+        acc_c = pick(MAX, acc_c, c[i]);
+        c[i] = acc_c;
+        acc_d = pick(MAX, acc_d, d[i]);
+        d[i] = acc_d;
+    }
+    let after_c = d[0];
+    for v in c.iter_mut() {
+        *v = pick(MAX, *v, after_c);
+    }
+    let after_b = c[0];
+    for v in b.iter_mut() {
+        *v = pick(MAX, *v, after_b);
+    }
+    let after_a = b[0];
+    for v in a.iter_mut() {
+        *v = pick(MAX, *v, after_a);
+    }
+}
+
 /// One stage of a chain.
 #[derive(Debug, Clone)]
 enum Stage {
@@ -178,19 +229,7 @@ impl Slide {
 
     /// Suffix min/max of `buf[..to]`, in place.
     fn suffixes(&mut self, to: usize) {
-        let max = self.max;
-        let mut acc = identity(max);
-        if max {
-            for x in self.buf[..to].iter_mut().rev() {
-                acc = pick(true, acc, *x);
-                *x = acc;
-            }
-        } else {
-            for x in self.buf[..to].iter_mut().rev() {
-                acc = pick(false, acc, *x);
-                *x = acc;
-            }
-        }
+        if self.max { suffixes_as::<true>(&mut self.buf[..to]) } else { suffixes_as::<false>(&mut self.buf[..to]) }
     }
 
     #[inline(always)]
