@@ -404,21 +404,6 @@ impl Chain {
             + self.stages.iter().map(|s| if let Stage::Slide(s) = s { s.buf.len() } else { 0 }).sum::<usize>()
     }
 
-    /// Passes `v` through the stages from `from` on; the chain's output, if
-    /// one comes out.
-    #[inline(always)]
-    fn deliver(&mut self, from: usize, mut v: f64) -> Option<(usize, f64)> {
-        for s in &mut self.stages[from..] {
-            v = match s {
-                Stage::Neg => canonical(-v),
-                Stage::Slide(s) => s.feed(v)?,
-            };
-        }
-        let k = self.next_out;
-        self.next_out += 1;
-        Some((k, v))
-    }
-
     /// Evaluates the predicate at sample `j` into the block.
     #[inline(always)]
     fn push(&mut self, s: &SignalSample, j: usize) {
@@ -428,15 +413,22 @@ impl Chain {
         }
     }
 
-    /// Runs the block's predicate values through the stages, one stage at a
-    /// time over the whole block, in place (a stage emits at most one output
-    /// per input, never ahead of it), and gives the chain's outputs to `sink`.
+    /// Runs the block's predicate values through the stages and gives the
+    /// chain's outputs to `sink`.
     #[inline(always)]
-    fn process(&mut self, mut sink: impl FnMut(usize, f64)) {
-        let mut n = self.filled;
+    fn process(&mut self, sink: impl FnMut(usize, f64)) {
+        let n = self.filled;
         self.filled = 0;
+        self.run_from(0, n, sink);
+    }
+
+    /// Runs `block[..n]` through the stages from `from` on, one stage at a
+    /// time over the whole block, in place (a stage emits at most one output
+    /// per input, never ahead of it).
+    #[inline(always)]
+    fn run_from(&mut self, from: usize, mut n: usize, mut sink: impl FnMut(usize, f64)) {
         let block = &mut self.block[..n];
-        for stage in &mut self.stages {
+        for stage in &mut self.stages[from..] {
             match stage {
                 Stage::Neg => {
                     for x in block[..n].iter_mut() {
@@ -457,16 +449,23 @@ impl Chain {
         self.process(&mut sink);
         for i in 0..self.stages.len() {
             let Stage::Slide(s) = &self.stages[i] else { continue };
-            // This stage's outputs for samples up to `last`; the stages above
-            // it are fed in turn, as in a push.
+            // This stage's outputs for samples up to `last`, a block at a
+            // time through the stages above it, as in a push.
             let n = if s.lo > last { 0 } else { last - s.lo + 1 };
-            while let Some(y) = match &mut self.stages[i] {
-                Stage::Slide(s) => s.flush_next(n),
-                Stage::Neg => None,
-            } {
-                if let Some((k, v)) = self.deliver(i + 1, y) {
-                    sink(k, v);
+            loop {
+                let mut filled = 0;
+                if let Stage::Slide(s) = &mut self.stages[i] {
+                    while filled < BLOCK
+                        && let Some(y) = s.flush_next(n)
+                    {
+                        self.block[filled] = y;
+                        filled += 1;
+                    }
                 }
+                if filled == 0 {
+                    break;
+                }
+                self.run_from(i + 1, filled, &mut sink);
             }
         }
     }
