@@ -8,9 +8,12 @@
 //! logic specifications for continuous-time signals", Theor. Comput. Sci.
 //! 410) in the space-robustness form of Donzé & Maler 2010 ("Robust
 //! satisfaction of temporal logic over real-valued signals", FORMATS,
-//! Definition 3). Windowed minima and maxima use Lemire's monotonic wedge
-//! (Lemire 2006, "Streaming maximum-minimum filter using no more than three
-//! comparisons per element", Nordic J. Computing 13(4)).
+//! Definition 3). Windowed minima and maxima use the van Herk / Gil–Werman
+//! block algorithm (van Herk 1992, Pattern Recognit. Lett. 13(7); Gil &
+//! Werman 1993, IEEE TPAMI 15(5)) in the fused form of the common shapes,
+//! and Lemire's monotonic wedge (Lemire 2006, "Streaming maximum-minimum
+//! filter using no more than three comparisons per element", Nordic J.
+//! Computing 13(4)) otherwise.
 //!
 //! # The language
 //!
@@ -108,14 +111,33 @@
 //!   [`Monitor::finish`] at the end gives ρ(φ, 0), equal to [`evaluate`] to
 //!   the bit. Buffers are sized once from the plan; `push` allocates nothing.
 //!
-//! Cost of the online form: one pass over the operators per sample; a
-//! window of w samples holds at most w + 1 values (Lemire's wedge, O(1)
-//! amortised per sample); `[a, end]` keeps one running min/max where its
-//! parent needs one value (`always[10, end] φ` at the top) and otherwise the
-//! values its parent will ask for; `until` scans its window per output
-//! (O(w)). The outputs of the last window length are computed at
-//! [`Monitor::finish`].
+//! Cost of the online form. Most requirements are a window at the top over
+//! a *chain* (a predicate under `not` and bounded windows) or over the
+//! `and`/`or`/`->` of two chains, e.g. `always[10, end] (abs(d) <= 4)`,
+//! `always (eventually[0, 2] (abs(u_applied) < u_max))` and
+//! `always (gust > 0.5 -> eventually[0, 15] always[0, 5] (abs(d) <= band))`.
+//! Those run in a fused form: the predicates, in closed form for
+//! `abs(x) <= c`, `abs(x) < y`, `x > c` and the like, are stored in blocks
+//! of 64 samples; once per block each stage runs over the whole block;
+//! windows use van Herk / Gil–Werman (a running prefix and a backward
+//! suffix pass per block of w samples: about three comparisons per sample,
+//! no data-dependent branch, w values of storage); the top-level window is
+//! one running min/max; the faster chain of a pair waits in a ring for the
+//! slower one. Everything else runs in the general engine: one pass over
+//! the operators per sample, Lemire's wedge for a window of w samples (at
+//! most w + 1 values, O(1) amortised per sample), `[a, end]` keeps one
+//! running min/max where its parent needs one value and otherwise the
+//! values its parent will ask for, `until` scans its window per output
+//! (O(w)). In both, the outputs of the last window length are computed at
+//! [`Monitor::finish`], with the windows truncated at the last sample, and
+//! the result is the same bits: both compute exact minima and maxima of the
+//! same canonical values.
 //!
+//! Measured (`cargo bench -p crosswind-sim --bench requirements`, one 60 s
+//! trial at dt = 0.01 s, medians): the AOGL step loop alone ≈ 315 µs;
+//! with the three requirements above fed from the loop ≈ 380 µs (+ 20 %;
+//! 79 % with the general engine alone).
+
 //! # Feeding a monitor from a trial
 //!
 //! - Sample k must be the state at t = k·dt, pushed in order; the number of

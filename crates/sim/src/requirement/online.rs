@@ -1,5 +1,9 @@
 //! The online monitor: one sample per step, bounded buffers, ρ(φ, 0) at the end.
 //!
+//! A plan of the common shapes (a top-level window over chains of
+//! predicates, negations and bounded windows) runs in the fused form of
+//! `fused.rs`; this file is the general engine, for every plan.
+//!
 //! Every operator produces its robustness stream ρ(node, k) for the samples
 //! its parent needs, in order of k, with a delay: `always[a, b] φ` knows
 //! ρ(k) once φ's value at k + b is in. Each push runs one *round*: every
