@@ -175,6 +175,49 @@ fn suffixes_as<const MAX: bool>(x: &mut [f64]) {
     }
 }
 
+/// The steady state of a window over `data` (every input emits, in place):
+/// with `buf` the block's slots from the current position (`buf[j + 1]` is
+/// the previous block's suffix for input j, `buf[j]` takes input j) and `p`
+/// the block's prefix so far; returns the new prefix. The running prefix is
+/// a chain of dependent comparisons, so the two halves of `data` run side by
+/// side, the second from the identity, and its outputs then take the first
+/// half's prefix too (min is associative: the same minima, the same bits).
+#[inline(always)]
+fn two_lanes<const MAX: bool>(data: &mut [f64], buf: &mut [f64], p: f64) -> f64 {
+    let n = data.len();
+    let h = n / 2;
+    // The second half writes slot h before the first half's last input reads it.
+    let edge = buf[h];
+    let (mut p1, mut p2) = (p, identity(MAX));
+    for j in 0..h - 1 {
+        let x1 = data[j];
+        p1 = pick(MAX, p1, x1);
+        let o1 = pick(MAX, buf[j + 1], p1);
+        buf[j] = x1;
+        data[j] = o1;
+        let x2 = data[h + j];
+        p2 = pick(MAX, p2, x2);
+        let o2 = pick(MAX, buf[h + j + 1], p2);
+        buf[h + j] = x2;
+        data[h + j] = o2;
+    }
+    let x1 = data[h - 1];
+    p1 = pick(MAX, p1, x1);
+    buf[h - 1] = x1;
+    data[h - 1] = pick(MAX, edge, p1);
+    for j in 2 * h - 1..n {
+        let x2 = data[j];
+        p2 = pick(MAX, p2, x2);
+        let o2 = pick(MAX, buf[j + 1], p2);
+        buf[j] = x2;
+        data[j] = o2;
+    }
+    for v in data[h..].iter_mut() {
+        *v = pick(MAX, *v, p1);
+    }
+    pick(MAX, p1, p2)
+}
+
 /// One stage of a chain.
 #[derive(Debug, Clone)]
 enum Stage {
@@ -279,15 +322,20 @@ impl Slide {
             if seg > 0 && self.fed + 1 >= w && self.emitted + seg <= self.len {
                 let pos = self.pos;
                 let buf = &mut self.buf[pos..pos + seg + 1];
-                let mut p = if pos == 0 { identity(MAX) } else { self.prefix };
-                for j in 0..seg {
-                    let x = data[i + j];
-                    p = pick(MAX, p, x);
-                    let out = pick(MAX, buf[j + 1], p);
-                    buf[j] = x;
-                    data[m + j] = out;
-                }
-                self.prefix = p;
+                let p = if pos == 0 { identity(MAX) } else { self.prefix };
+                self.prefix = if m == i && seg >= 16 {
+                    two_lanes::<MAX>(&mut data[i..i + seg], buf, p)
+                } else {
+                    let mut p = p;
+                    for j in 0..seg {
+                        let x = data[i + j];
+                        p = pick(MAX, p, x);
+                        let out = pick(MAX, buf[j + 1], p);
+                        buf[j] = x;
+                        data[m + j] = out;
+                    }
+                    p
+                };
                 self.pos += seg;
                 self.fed += seg;
                 self.emitted += seg;
