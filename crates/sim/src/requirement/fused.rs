@@ -352,32 +352,36 @@ impl Slide {
         m
     }
 
-    /// The next output after the input ended, for outputs up to `limit`
-    /// (exclusive; at most `len`): windows truncated at the last input, empty
-    /// ones the identity.
-    fn flush_next(&mut self, limit: usize) -> Option<f64> {
-        let m = self.emitted;
-        if m >= limit.min(self.len) {
-            return None;
-        }
+    /// The next outputs after the input ended, into `out` (as many as fit),
+    /// for outputs up to `limit` (exclusive; at most `len`): windows
+    /// truncated at the last input, empty ones the identity. Returns their
+    /// number.
+    fn flush(&mut self, limit: usize, out: &mut [f64]) -> usize {
         let (w, max, pos) = (self.w, self.max, self.pos);
+        let from = self.emitted;
+        let to = limit.min(self.len).min(from + out.len());
+        if from >= to {
+            return 0;
+        }
         if !self.closed {
             self.suffixes(pos);
             self.closed = true;
         }
         let start = self.fed - pos; // of the partial block
-        let v = if m >= self.fed {
-            identity(max)
-        } else if m >= start {
-            self.buf[m - start]
-        } else {
-            // In the previous, complete block, at a slot after `pos` (m is
-            // at least fed − w + 1, the first output not yet emitted).
-            let s = self.buf[m + w - start];
-            if pos > 0 { pick(max, s, self.prefix) } else { s }
-        };
-        self.emitted += 1;
-        Some(v)
+        for (o, m) in out.iter_mut().zip(from..to) {
+            *o = if m >= self.fed {
+                identity(max)
+            } else if m >= start {
+                self.buf[m - start]
+            } else {
+                // In the previous, complete block, at a slot after `pos` (m
+                // is at least fed − w + 1, the first output not yet emitted).
+                let s = self.buf[m + w - start];
+                if pos > 0 { pick(max, s, self.prefix) } else { s }
+            };
+        }
+        self.emitted = to;
+        to - from
     }
 }
 
@@ -501,15 +505,10 @@ impl Chain {
             // time through the stages above it, as in a push.
             let n = if s.lo > last { 0 } else { last - s.lo + 1 };
             loop {
-                let mut filled = 0;
-                if let Stage::Slide(s) = &mut self.stages[i] {
-                    while filled < BLOCK
-                        && let Some(y) = s.flush_next(n)
-                    {
-                        self.block[filled] = y;
-                        filled += 1;
-                    }
-                }
+                let filled = match &mut self.stages[i] {
+                    Stage::Slide(s) => s.flush(n, &mut self.block),
+                    Stage::Neg => 0,
+                };
                 if filled == 0 {
                     break;
                 }
