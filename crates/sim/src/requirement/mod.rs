@@ -134,9 +134,10 @@
 //! same canonical values.
 //!
 //! Measured (`cargo bench -p crosswind-sim --bench requirements`, one 60 s
-//! trial at dt = 0.01 s, medians): the AOGL step loop alone ≈ 315 µs;
-//! with the three requirements above fed from the loop ≈ 380 µs (+ 20 %;
-//! 79 % with the general engine alone).
+//! trial at dt = 0.01 s, medians of repeated runs on a shared machine): the
+//! AOGL step loop alone ≈ 316 µs; with the three requirements above fed
+//! from the loop ≈ 375–390 µs (+18 to +23 %; +80 % with the general engine
+//! alone). The budget is +15 %: not met yet.
 
 //! # Feeding a monitor from a trial
 //!
