@@ -4,15 +4,20 @@
 //! A plan qualifies when its root is a window over the whole requirement
 //! (`always[a, b] body` or `eventually[a, b] body` at the top, so the root
 //! needs its value at sample 0 only, a running min/max of `body`) and `body`
-//! is a *chain* or the min/max of two chains. A chain is a predicate
-//! followed by negations and bounded windows (`[a, b]`, b finite), each
-//! applied to the one before: every stage has a constant delay, so each
-//! push moves one value through each stage, in place, with no queue
-//! between stages except the one ring that lines the faster chain of a
-//! min/max up with the slower one. `always (gust > 0.5 -> eventually[0, 15]
-//! always[0, 5] (abs(d) <= band))`, `always[10, end] (abs(d) <= 4)` and
-//! `always (eventually[0, 2] (abs(u_applied) < u_max))` all qualify; any
-//! other plan uses the general engine of `online.rs`.
+//! is a *chain* or the min/max of two chains (`and`, `or`, `->`). A chain is
+//! a predicate followed by negations and windows, each applied to the one
+//! before. A bounded window (`[a, b]`, b finite) has a constant delay, so
+//! the values move through it as they come; an `[a, end]` window keeps the
+//! inputs of its outputs' window starts and one running min/max, and emits
+//! at the end of the trial. The predicates go into blocks of [`BLOCK`]
+//! samples, and once per block each stage runs over the whole block; the
+//! faster chain of a pair waits in a ring for the slower one.
+//! `always (gust > 0.5 -> eventually[0, 15] always[0, 5] (abs(d) <= band))`,
+//! `always[10, end] (abs(d) <= 4)`, `always (eventually[0, 2]
+//! (abs(u_applied) < u_max))` and `eventually[0, 20] always (abs(d) <=
+//! band)` all qualify; any other plan (an `until`, a min/max of anything but
+//! chains, a formula whose root is not a window) uses the general engine of
+//! `online.rs`.
 //!
 //! A window of w samples uses the van Herk / Gil–Werman algorithm (van Herk
 //! 1992, "A fast algorithm for local minimum and maximum filters on
@@ -223,6 +228,66 @@ fn two_lanes<const MAX: bool>(data: &mut [f64], buf: &mut [f64], p: f64) -> f64 
 enum Stage {
     Neg,
     Slide(Slide),
+    ToEnd(ToEnd),
+}
+
+/// `[a, end]` inside a chain: output m is the min/max of the inputs from m
+/// to the last, so every output waits for the end of the trial. The inputs
+/// of the first `len` outputs' window starts are kept, the rest folded into
+/// one running min/max; suffix minima of the kept ones at the end.
+#[derive(Debug, Clone)]
+struct ToEnd {
+    max: bool,
+    lo: usize,
+    buf: Box<[f64]>,
+    tail: f64,
+    fed: usize,
+    emitted: usize,
+    closed: bool,
+}
+
+impl ToEnd {
+    fn new(max: bool, lo: usize, len: usize) -> Self {
+        Self { max, lo, buf: vec![0.0; len].into_boxed_slice(), tail: identity(max), fed: 0, emitted: 0, closed: false }
+    }
+
+    fn reset(&mut self) {
+        (self.tail, self.fed, self.emitted, self.closed) = (identity(self.max), 0, 0, false);
+    }
+
+    fn run(&mut self, data: &[f64]) {
+        for &x in data {
+            match self.buf.get_mut(self.fed) {
+                Some(slot) => *slot = x,
+                None => self.tail = pick(self.max, self.tail, x),
+            }
+            self.fed += 1;
+        }
+    }
+
+    /// As [`Slide::flush`].
+    fn flush(&mut self, limit: usize, out: &mut [f64]) -> usize {
+        let max = self.max;
+        let kept = self.fed.min(self.buf.len());
+        if !self.closed {
+            let mut acc = self.tail;
+            for x in self.buf[..kept].iter_mut().rev() {
+                acc = pick(max, acc, *x);
+                *x = acc;
+            }
+            self.closed = true;
+        }
+        let from = self.emitted;
+        let to = limit.min(self.buf.len()).min(from + out.len());
+        if from >= to {
+            return 0;
+        }
+        for (o, m) in out.iter_mut().zip(from..to) {
+            *o = if m < kept { self.buf[m] } else { identity(max) };
+        }
+        self.emitted = to;
+        to - from
+    }
 }
 
 /// The van Herk / Gil–Werman min/max over the windows [m, m + w − 1] of the
@@ -393,8 +458,11 @@ struct Chain {
     pred_hi: usize,
     stages: Vec<Stage>,
     lo: usize,
-    /// The chain's output for sample k is known after sample k + delay.
-    delay: usize,
+    /// The chain's output for sample k is known after sample k + delay;
+    /// `None`: at the end of the trial (an `[a, end]` stage).
+    delay: Option<usize>,
+    /// The number of outputs.
+    len: usize,
     next_out: usize,
     /// Predicate values not yet run through the stages.
     block: Box<[f64]>,
@@ -409,7 +477,7 @@ impl Chain {
     /// The chain whose top is plan node `i`, if it is one.
     fn from_plan(p: &[PlanNode], mut i: usize) -> Option<Self> {
         let lo = p[i].lo;
-        let delay = p[i].delay?;
+        let (delay, len) = (p[i].delay, p[i].len());
         let mut stages = Vec::new();
         loop {
             let n = &p[i];
@@ -423,6 +491,7 @@ impl Chain {
                         stages,
                         lo,
                         delay,
+                        len,
                         next_out: lo,
                         block: vec![0.0; BLOCK].into_boxed_slice(),
                         filled: 0,
@@ -436,6 +505,10 @@ impl Chain {
                     stages.push(Stage::Slide(Slide::new(*max, b - a + 1, n.lo, n.len())));
                     i = *child;
                 }
+                Op::Window { child, b: None, max, .. } => {
+                    stages.push(Stage::ToEnd(ToEnd::new(*max, n.lo, n.len())));
+                    i = *child;
+                }
                 _ => return None,
             }
         }
@@ -445,15 +518,25 @@ impl Chain {
         self.next_out = self.lo;
         self.filled = 0;
         for s in &mut self.stages {
-            if let Stage::Slide(s) = s {
-                s.reset();
+            match s {
+                Stage::Neg => {}
+                Stage::Slide(s) => s.reset(),
+                Stage::ToEnd(s) => s.reset(),
             }
         }
     }
 
     fn capacity(&self) -> usize {
         self.block.len()
-            + self.stages.iter().map(|s| if let Stage::Slide(s) = s { s.buf.len() } else { 0 }).sum::<usize>()
+            + self
+                .stages
+                .iter()
+                .map(|s| match s {
+                    Stage::Neg => 0,
+                    Stage::Slide(s) => s.buf.len(),
+                    Stage::ToEnd(s) => s.buf.len(),
+                })
+                .sum::<usize>()
     }
 
     /// Evaluates the predicate at sample `j` into the block.
@@ -488,6 +571,10 @@ impl Chain {
                     }
                 }
                 Stage::Slide(s) => n = s.run(&mut block[..n]),
+                Stage::ToEnd(s) => {
+                    s.run(&block[..n]);
+                    n = 0;
+                }
             }
         }
         for (i, &v) in block[..n].iter().enumerate() {
@@ -500,13 +587,18 @@ impl Chain {
     fn finish(&mut self, last: usize, mut sink: impl FnMut(usize, f64)) {
         self.process(&mut sink);
         for i in 0..self.stages.len() {
-            let Stage::Slide(s) = &self.stages[i] else { continue };
+            let lo = match &self.stages[i] {
+                Stage::Neg => continue,
+                Stage::Slide(s) => s.lo,
+                Stage::ToEnd(s) => s.lo,
+            };
             // This stage's outputs for samples up to `last`, a block at a
             // time through the stages above it, as in a push.
-            let n = if s.lo > last { 0 } else { last - s.lo + 1 };
+            let n = if lo > last { 0 } else { last - lo + 1 };
             loop {
                 let filled = match &mut self.stages[i] {
                     Stage::Slide(s) => s.flush(n, &mut self.block),
+                    Stage::ToEnd(s) => s.flush(n, &mut self.block),
                     Stage::Neg => 0,
                 };
                 if filled == 0 {
@@ -573,12 +665,15 @@ impl Fused {
         let body = match p[child].op {
             Op::Binary { l, r, max } => {
                 let (l, r) = (Chain::from_plan(p, l)?, Chain::from_plan(p, r)?);
-                let (fast, slow) = if l.delay <= r.delay { (l, r) } else { (r, l) };
+                let later = |c: &Chain| c.delay.unwrap_or(usize::MAX);
+                let (fast, slow) = if later(&l) <= later(&r) { (l, r) } else { (r, l) };
                 // The slower chain's output k comes `slow.delay − fast.delay`
                 // samples after the faster one's, plus up to a block; at the
                 // end of the trial the faster one runs ahead by all its
                 // pending outputs, at most `slow.delay` + a block.
-                let cap = slow.delay + BLOCK + 2;
+                // If the slower one comes out at the end only, the ring holds
+                // all of the faster one's outputs.
+                let cap = slow.delay.map_or(slow.len, |d| d.min(slow.len)) + BLOCK + 2;
                 Body::Two { max, fast, slow, ring: Ring { buf: vec![0.0; cap].into_boxed_slice(), write: 0, read: 0 } }
             }
             _ => Body::One(Chain::from_plan(p, child)?),

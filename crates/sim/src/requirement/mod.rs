@@ -112,7 +112,7 @@
 //!   the bit. Buffers are sized once from the plan; `push` allocates nothing.
 //!
 //! Cost of the online form. Most requirements are a window at the top over
-//! a *chain* (a predicate under `not` and bounded windows) or over the
+//! a *chain* (a predicate under `not` and windows) or over the
 //! `and`/`or`/`->` of two chains, e.g. `always[10, end] (abs(d) <= 4)`,
 //! `always (eventually[0, 2] (abs(u_applied) < u_max))` and
 //! `always (gust > 0.5 -> eventually[0, 15] always[0, 5] (abs(d) <= band))`.
@@ -122,8 +122,9 @@
 //! windows use van Herk / Gil–Werman (a running prefix and a backward
 //! suffix pass per block of w samples: about three comparisons per sample,
 //! no data-dependent branch, w values of storage); the top-level window is
-//! one running min/max; the faster chain of a pair waits in a ring for the
-//! slower one. Everything else runs in the general engine: one pass over
+//! one running min/max; an inner `[a, end]` keeps the values of its window
+//! starts and emits at the end; the faster chain of a pair waits in a ring
+//! for the slower one. Everything else runs in the general engine: one pass over
 //! the operators per sample, Lemire's wedge for a window of w samples (at
 //! most w + 1 values, O(1) amortised per sample), `[a, end]` keeps one
 //! running min/max where its parent needs one value and otherwise the

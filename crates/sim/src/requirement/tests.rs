@@ -352,23 +352,17 @@ fn monitor_buffers_stay_bounded_by_the_windows() {
 }
 
 /// A formula of the shapes the fused form takes (`fused.rs`): a top-level
-/// window over a chain (a predicate under negations and bounded windows) or
-/// over the min/max of two chains.
+/// window over a chain (a predicate under negations and windows) or over
+/// the min/max of two chains.
 fn random_fused_formula(rng: &mut SplitMix64, dt: f64) -> String {
-    let bounded = |rng: &mut SplitMix64| loop {
-        let w = random_window(rng, dt);
-        if !w.is_empty() && !w.contains("end") {
-            return w;
-        }
-    };
     let chain = |rng: &mut SplitMix64| {
         let op = ["<", "<=", ">", ">="][rng.below(4) as usize];
         let mut f = format!("({} {op} {})", random_expr(rng, 2), random_expr(rng, 1));
         for _ in 0..rng.below(4) {
             f = match rng.below(3) {
                 0 => format!("(not {f})"),
-                1 => format!("(always{} {f})", bounded(rng)),
-                _ => format!("(eventually{} {f})", bounded(rng)),
+                1 => format!("(always{} {f})", random_window(rng, dt)),
+                _ => format!("(eventually{} {f})", random_window(rng, dt)),
             };
         }
         f
@@ -387,6 +381,7 @@ fn random_fused_formula(rng: &mut SplitMix64, dt: f64) -> String {
 fn fused_form_equals_offline_to_the_bit() {
     let mut rng = SplitMix64(0xF05E);
     let mut fused = 0;
+    let mut checked = 0;
     for trial in 0..3000 {
         let dt = [0.1, 0.25, 0.5, 1.0][rng.below(4) as usize];
         let spec = random_fused_formula(&mut rng, dt);
@@ -402,6 +397,7 @@ fn fused_form_equals_offline_to_the_bit() {
         };
         let mut mon = Monitor::new(&f, dt, n).unwrap();
         fused += usize::from(mon.is_fused());
+        checked += 1;
         for x in &s {
             mon.push(x);
         }
@@ -420,7 +416,6 @@ fn fused_form_equals_offline_to_the_bit() {
         }
         assert_eq!(mon.finish().unwrap().to_bits(), off.to_bits(), "{spec} after reset");
     }
-    // The others are short trials where an inner window reaches past the
-    // end (the plan makes it an `[a, end]`) or formulas with empty windows.
-    assert!(fused > 1500, "only {fused} formulas took the fused form");
+    assert_eq!(fused, checked, "every formula of these shapes takes the fused form");
+    assert!(checked > 2000, "only {checked} formulas had non-empty windows");
 }
