@@ -135,10 +135,11 @@
 //! same canonical values.
 //!
 //! Measured (`cargo bench -p crosswind-sim --bench requirements`, one 60 s
-//! trial at dt = 0.01 s, medians of repeated runs on a shared machine): the
-//! AOGL step loop alone ≈ 316 µs; with the three requirements above fed
-//! from the loop ≈ 375–390 µs (+18 to +23 %; +80 % with the general engine
-//! alone). The budget is +15 %: not met yet.
+//! trial at dt = 0.01 s, medians of six runs): the AOGL step loop alone
+//! 319 µs; with the three requirements above fed from the loop 373 µs
+//! (+17 %; +79 % with the general engine alone), with the capture
+//! requirement `eventually[0, 20] always (abs(d) <= band)` as a fourth
+//! 381 µs (+19 %). The budget for the three is +15 %.
 
 //! # Feeding a monitor from a trial
 //!
