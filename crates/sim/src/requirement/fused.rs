@@ -223,6 +223,28 @@ fn two_lanes<const MAX: bool>(data: &mut [f64], buf: &mut [f64], p: f64) -> f64 
     pick(MAX, p1, p2)
 }
 
+/// The min/max of `x` in four interleaved accumulators (see
+/// `suffixes_as`): the same minimum, the same bits.
+#[inline(always)]
+fn reduce(max: bool, x: &[f64]) -> f64 {
+    if max { reduce_as::<true>(x) } else { reduce_as::<false>(x) }
+}
+
+fn reduce_as<const MAX: bool>(x: &[f64]) -> f64 {
+    let mut acc = [identity(MAX); 4];
+    let chunks = x.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, &v) in acc.iter_mut().zip(c) {
+            *a = pick(MAX, *a, v);
+        }
+    }
+    for &v in rest {
+        acc[0] = pick(MAX, acc[0], v);
+    }
+    pick(MAX, pick(MAX, acc[0], acc[1]), pick(MAX, acc[2], acc[3]))
+}
+
 /// One stage of a chain.
 #[derive(Debug, Clone)]
 enum Stage {
@@ -551,7 +573,7 @@ impl Chain {
     /// Runs the block's predicate values through the stages and gives the
     /// chain's outputs to `sink`.
     #[inline(always)]
-    fn process(&mut self, sink: impl FnMut(usize, f64)) {
+    fn process(&mut self, sink: impl FnMut(&mut [f64])) {
         let n = self.filled;
         self.filled = 0;
         self.run_from(0, n, sink);
@@ -561,7 +583,7 @@ impl Chain {
     /// time over the whole block, in place (a stage emits at most one output
     /// per input, never ahead of it).
     #[inline(always)]
-    fn run_from(&mut self, from: usize, mut n: usize, mut sink: impl FnMut(usize, f64)) {
+    fn run_from(&mut self, from: usize, mut n: usize, mut sink: impl FnMut(&mut [f64])) {
         let block = &mut self.block[..n];
         for stage in &mut self.stages[from..] {
             match stage {
@@ -577,14 +599,14 @@ impl Chain {
                 }
             }
         }
-        for (i, &v) in block[..n].iter().enumerate() {
-            sink(self.next_out + i, v);
+        if n > 0 {
+            sink(&mut block[..n]);
         }
         self.next_out += n;
     }
 
     /// Every output left after sample `last`, in order, to `sink`.
-    fn finish(&mut self, last: usize, mut sink: impl FnMut(usize, f64)) {
+    fn finish(&mut self, last: usize, mut sink: impl FnMut(&mut [f64])) {
         self.process(&mut sink);
         for i in 0..self.stages.len() {
             let lo = match &self.stages[i] {
@@ -727,11 +749,14 @@ impl Fused {
         let rmax = self.max;
         let acc = &mut self.acc;
         match &mut self.body {
-            Body::One(c) => c.process(|_, v| *acc = pick(rmax, *acc, v)),
+            Body::One(c) => c.process(|out| *acc = pick(rmax, *acc, reduce(rmax, out))),
             Body::Two { max, fast, slow, ring } => {
                 let max = *max;
-                fast.process(|_, v| ring.put(v));
-                slow.process(|_, v| *acc = pick(rmax, *acc, pick(max, ring.take(), v)));
+                fast.process(|out| out.iter().for_each(|&v| ring.put(v)));
+                slow.process(|out| {
+                    out.iter_mut().for_each(|v| *v = pick(max, ring.take(), *v));
+                    *acc = pick(rmax, *acc, reduce(rmax, out));
+                });
             }
         }
     }
@@ -741,11 +766,14 @@ impl Fused {
         let rmax = self.max;
         let acc = &mut self.acc;
         match &mut self.body {
-            Body::One(c) => c.finish(last, |_, v| *acc = pick(rmax, *acc, v)),
+            Body::One(c) => c.finish(last, |out| *acc = pick(rmax, *acc, reduce(rmax, out))),
             Body::Two { max, fast, slow, ring } => {
                 let max = *max;
-                fast.finish(last, |_, v| ring.put(v));
-                slow.finish(last, |_, v| *acc = pick(rmax, *acc, pick(max, ring.take(), v)));
+                fast.finish(last, |out| out.iter().for_each(|&v| ring.put(v)));
+                slow.finish(last, |out| {
+                    out.iter_mut().for_each(|v| *v = pick(max, ring.take(), *v));
+                    *acc = pick(rmax, *acc, reduce(rmax, out));
+                });
             }
         }
         *acc
