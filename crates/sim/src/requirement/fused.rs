@@ -654,16 +654,32 @@ struct Ring {
 }
 
 impl Ring {
+    /// Appends `values`, in at most two contiguous copies.
     #[inline(always)]
-    fn put(&mut self, v: f64) {
-        self.buf[self.write] = v;
-        self.write = if self.write + 1 == self.buf.len() { 0 } else { self.write + 1 };
+    fn put(&mut self, values: &[f64]) {
+        let cap = self.buf.len();
+        let first = values.len().min(cap - self.write);
+        self.buf[self.write..self.write + first].copy_from_slice(&values[..first]);
+        let rest = values.len() - first;
+        self.buf[..rest].copy_from_slice(&values[first..]);
+        self.write = if rest > 0 || self.write + first == cap { rest } else { self.write + first };
     }
+
+    /// Takes the oldest values, as many as `out` holds, each combined with
+    /// the value in `out` by min (`max = false`) or max.
     #[inline(always)]
-    fn take(&mut self) -> f64 {
-        let v = self.buf[self.read];
-        self.read = if self.read + 1 == self.buf.len() { 0 } else { self.read + 1 };
-        v
+    fn take_into(&mut self, max: bool, out: &mut [f64]) {
+        let cap = self.buf.len();
+        let first = out.len().min(cap - self.read);
+        let (a, b) = out.split_at_mut(first);
+        for (v, &r) in a.iter_mut().zip(&self.buf[self.read..self.read + first]) {
+            *v = pick(max, r, *v);
+        }
+        let wrapped = b.len();
+        for (v, &r) in b.iter_mut().zip(&self.buf[..wrapped]) {
+            *v = pick(max, r, *v);
+        }
+        self.read = if wrapped > 0 || self.read + first == cap { wrapped } else { self.read + first };
     }
 }
 
@@ -752,9 +768,9 @@ impl Fused {
             Body::One(c) => c.process(|out| *acc = pick(rmax, *acc, reduce(rmax, out))),
             Body::Two { max, fast, slow, ring } => {
                 let max = *max;
-                fast.process(|out| out.iter().for_each(|&v| ring.put(v)));
+                fast.process(|out| ring.put(out));
                 slow.process(|out| {
-                    out.iter_mut().for_each(|v| *v = pick(max, ring.take(), *v));
+                    ring.take_into(max, out);
                     *acc = pick(rmax, *acc, reduce(rmax, out));
                 });
             }
@@ -769,9 +785,9 @@ impl Fused {
             Body::One(c) => c.finish(last, |out| *acc = pick(rmax, *acc, reduce(rmax, out))),
             Body::Two { max, fast, slow, ring } => {
                 let max = *max;
-                fast.finish(last, |out| out.iter().for_each(|&v| ring.put(v)));
+                fast.finish(last, |out| ring.put(out));
                 slow.finish(last, |out| {
-                    out.iter_mut().for_each(|v| *v = pick(max, ring.take(), *v));
+                    ring.take_into(max, out);
                     *acc = pick(rmax, *acc, reduce(rmax, out));
                 });
             }
