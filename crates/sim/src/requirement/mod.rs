@@ -135,11 +135,11 @@
 //! same canonical values.
 //!
 //! Measured (`cargo bench -p crosswind-sim --bench requirements`, one 60 s
-//! trial at dt = 0.01 s, medians of six runs): the AOGL step loop alone
-//! 319 µs; with the three requirements above fed from the loop 373 µs
-//! (+17 %; +79 % with the general engine alone), with the capture
-//! requirement `eventually[0, 20] always (abs(d) <= band)` as a fourth
-//! 381 µs (+19 %). The budget for the three is +15 %.
+//! trial at dt = 0.01 s, medians of five runs): the AOGL step loop alone
+//! 316 µs; with the three requirements above fed from the loop 362 µs
+//! (+15 %, the budget; +78 % with the general engine alone); with
+//! the capture requirement `eventually[0, 20] always (abs(d) <= band)` as a
+//! fourth 364 µs (+15 %).
 
 //! # Feeding a monitor from a trial
 //!
