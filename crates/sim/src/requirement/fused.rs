@@ -29,7 +29,7 @@
 //! kept per sample; when a block is complete its suffix minima are computed
 //! in one backward pass, in place. Each sample costs three comparisons, with
 //! no data-dependent branch (Lemire's wedge pops a data-dependent number of
-//! values), and two blocks of storage. At the end of the trial the suffixes
+//! values), and w values of storage (see [`Slide`]). At the end of the trial the suffixes
 //! of the partial last block give the truncated windows. Minima and maxima
 //! are exact and every value is canonical (no NaN, no −0), so the result is
 //! the same bits as the offline definition's.
@@ -472,20 +472,19 @@ impl Slide {
     }
 }
 
-/// A predicate and the stages applied to it; outputs k = `lo`, `lo + 1`, …
+/// A predicate and the stages applied to it; its outputs come in order of
+/// sample, from the first its parent needs.
 #[derive(Debug, Clone)]
 struct Chain {
     pred: Pred,
     pred_lo: usize,
     pred_hi: usize,
     stages: Vec<Stage>,
-    lo: usize,
     /// The chain's output for sample k is known after sample k + delay;
     /// `None`: at the end of the trial (an `[a, end]` stage).
     delay: Option<usize>,
     /// The number of outputs.
     len: usize,
-    next_out: usize,
     /// Predicate values not yet run through the stages.
     block: Box<[f64]>,
     filled: usize,
@@ -498,7 +497,6 @@ pub(crate) const BLOCK: usize = 64;
 impl Chain {
     /// The chain whose top is plan node `i`, if it is one.
     fn from_plan(p: &[PlanNode], mut i: usize) -> Option<Self> {
-        let lo = p[i].lo;
         let (delay, len) = (p[i].delay, p[i].len());
         let mut stages = Vec::new();
         loop {
@@ -511,10 +509,8 @@ impl Chain {
                         pred_lo: n.lo,
                         pred_hi: n.hi,
                         stages,
-                        lo,
                         delay,
                         len,
-                        next_out: lo,
                         block: vec![0.0; BLOCK].into_boxed_slice(),
                         filled: 0,
                     });
@@ -537,7 +533,6 @@ impl Chain {
     }
 
     fn reset(&mut self) {
-        self.next_out = self.lo;
         self.filled = 0;
         for s in &mut self.stages {
             match s {
@@ -602,7 +597,6 @@ impl Chain {
         if n > 0 {
             sink(&mut block[..n]);
         }
-        self.next_out += n;
     }
 
     /// Every output left after sample `last`, in order, to `sink`.
