@@ -86,6 +86,22 @@ fn a_failing_gate_exits_1_with_its_line() {
 }
 
 #[test]
+fn a_thresholds_file_that_is_not_utf8_gives_its_line() {
+    let tmp = TempDir::new("check-utf8");
+    let dir = result(&tmp);
+    let f = tmp.path().join("t.toml");
+    let mut bytes = PASSING.as_bytes().to_vec();
+    let at = PASSING.find("[[gate]]").unwrap();
+    bytes.splice(at..at, b"# caf\xe9\n".iter().copied());
+    std::fs::write(&f, bytes).unwrap();
+    let line = PASSING[..at].matches('\n').count() + 1;
+    let o = crosswind(&["check", dir.to_str().unwrap(), "--thresholds", f.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("not valid UTF-8") && err.contains(&format!("(line {line}, column 6)")), "{err}");
+}
+
+#[test]
 fn malformed_thresholds_exit_2_naming_the_key() {
     let tmp = TempDir::new("check-bad");
     let dir = result(&tmp);

@@ -186,7 +186,8 @@ fn format_value(v: f64) -> String {
 /// Reads and validates a thresholds file against the columns and laws of
 /// the trials table (every problem is an input error naming the key).
 pub fn load_gates(file: &Path, columns: &[String], laws: &[String]) -> Result<Vec<Gate>, InputError> {
-    let text = std::fs::read_to_string(file).map_err(|e| InputError::read(file, e))?;
+    let bytes = std::fs::read(file).map_err(|e| InputError::read(file, e))?;
+    let text = crate::spec::utf8(&bytes, file)?;
     let spec: ThresholdsFile = parse_toml(&text, file)?;
     if spec.gate.is_empty() {
         return Err(InputError::invalid(file, "gate", "no [[gate]] tables"));

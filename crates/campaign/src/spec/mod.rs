@@ -797,7 +797,7 @@ pub fn utf8<'a>(bytes: &'a [u8], path: &FsPath) -> Result<&'a str, InputError> {
         InputError::Invalid {
             file: path.to_path_buf(),
             key: String::new(),
-            message: format!("is not valid UTF-8 (byte {at}); campaign files are UTF-8 text"),
+            message: format!("is not valid UTF-8 (byte {at}); campaign and thresholds files are UTF-8 text"),
             line: Some(line),
         }
     })
