@@ -188,7 +188,7 @@ fn format_value(v: f64) -> String {
 pub fn load_gates(file: &Path, columns: &[String], laws: &[String]) -> Result<Vec<Gate>, InputError> {
     let bytes = std::fs::read(file).map_err(|e| InputError::read(file, e))?;
     let text = crate::spec::utf8(&bytes, file)?;
-    let spec: ThresholdsFile = parse_toml(&text, file)?;
+    let spec: ThresholdsFile = parse_toml(text, file)?;
     if spec.gate.is_empty() {
         return Err(InputError::invalid(file, "gate", "no [[gate]] tables"));
     }
