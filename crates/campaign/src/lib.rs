@@ -16,6 +16,8 @@ pub mod lock;
 pub mod output;
 pub mod paper_cmd;
 pub mod plot;
+#[cfg(test)]
+mod requirement_tests;
 pub mod result_dir;
 pub mod runner;
 pub mod sampling;

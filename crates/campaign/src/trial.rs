@@ -2,15 +2,31 @@
 
 use crate::sampling::{CampaignNavigation, CampaignWind, SampleError, TrialInputs};
 use crate::spec::Campaign;
+use crosswind_sim::requirement::TrialMonitors;
 use crosswind_sim::{
-    InitialState, NoRecord, Observer, TrialMetrics, simulate_lanes_with_navigation, simulate_with_navigation,
+    InitialState, NoRecord, Observer, TrialMetrics, simulate_lanes_observed, simulate_with_navigation,
 };
 
-/// The inputs of a trial and each law's metrics, in the campaign's law order.
+/// The inputs of a trial, each law's metrics and each law's requirement
+/// margins, in the campaign's law order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialResult {
     pub inputs: TrialInputs,
     pub metrics: Vec<TrialMetrics>,
+    /// `margins[law][r]` = ρ(φ_r, 0) of requirement r (campaign order) for that law's flight.
+    pub margins: Vec<Vec<f64>>,
+}
+
+/// The monitors of the campaign's requirements, sized for its trials.
+pub fn trial_monitors(campaign: &Campaign) -> TrialMonitors {
+    TrialMonitors::new(campaign.requirements.iter().map(|r| &r.formula), &campaign.sim, campaign.sim.band_m())
+        // Every formula was discretised for this configuration when the campaign was validated.
+        .unwrap_or_else(|e| unreachable!("requirements validated at load: {e}"))
+}
+
+/// ρ(φ, 0) of each monitor (a monitor always sees the final state, so it has a value).
+fn margins(monitors: &mut TrialMonitors) -> Vec<f64> {
+    monitors.margins().map(|m| m.unwrap_or(f64::NAN)).collect()
 }
 
 /// Runs trial `trial` of `campaign` for every law.
@@ -19,9 +35,15 @@ pub fn run_trial(campaign: &Campaign, trial: u64) -> Result<TrialResult, SampleE
     let mut wind = inputs.wind_model(campaign)?;
     let mut nav = inputs.navigation_model(campaign)?;
     let initial = inputs.initial_state(campaign);
-    let metrics =
-        (0..campaign.laws.len()).map(|k| fly(campaign, k, &mut wind, &mut nav, initial, &mut NoRecord)).collect();
-    Ok(TrialResult { inputs, metrics })
+    let mut monitors = trial_monitors(campaign);
+    let mut metrics = Vec::with_capacity(campaign.laws.len());
+    let mut per_law = Vec::with_capacity(campaign.laws.len());
+    for k in 0..campaign.laws.len() {
+        monitors.reset();
+        metrics.push(fly(campaign, k, &mut wind, &mut nav, initial, &mut monitors.observer(NoRecord)));
+        per_law.push(margins(&mut monitors));
+    }
+    Ok(TrialResult { inputs, metrics, margins: per_law })
 }
 
 /// One law through one trial's conditions; `wind` and `nav` are reset by the
@@ -59,10 +81,15 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Result<Ve
         w2.navigation_model(campaign)?,
         w3.navigation_model(campaign)?,
     ];
+    let mut monitors: [TrialMonitors; LANES] = std::array::from_fn(|_| trial_monitors(campaign));
     let mut per_law = Vec::with_capacity(campaign.laws.len());
+    let mut margins_per_law: Vec<[Vec<f64>; LANES]> = Vec::with_capacity(campaign.laws.len());
     for entry in &campaign.laws {
         let mut laws = std::array::from_fn(|_| entry.prototype.clone());
-        per_law.push(simulate_lanes_with_navigation(
+        monitors.iter_mut().for_each(TrialMonitors::reset);
+        let [m0, m1, m2, m3] = &mut monitors;
+        let mut observers = [m0.observer(NoRecord), m1.observer(NoRecord), m2.observer(NoRecord), m3.observer(NoRecord)];
+        per_law.push(simulate_lanes_observed(
             &campaign.sim,
             campaign.vehicle,
             &campaign.path,
@@ -70,12 +97,18 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Result<Ve
             &mut winds,
             &mut navs,
             &initial,
+            &mut observers,
         ));
+        margins_per_law.push(std::array::from_fn(|i| margins(&mut monitors[i])));
     }
     Ok(inputs
         .into_iter()
         .enumerate()
-        .map(|(i, inputs)| TrialResult { inputs, metrics: per_law.iter().map(|m| m[i]).collect() })
+        .map(|(i, inputs)| TrialResult {
+            inputs,
+            metrics: per_law.iter().map(|m| m[i]).collect(),
+            margins: margins_per_law.iter_mut().map(|m| std::mem::take(&mut m[i])).collect(),
+        })
         .collect())
 }
 

@@ -26,9 +26,10 @@ use std::path::{Path, PathBuf};
 /// `crosswind-sim`'s `metrics.rs`, re-exported for the analysis commands.
 pub use crosswind_sim::metrics::{METRICS, MetricColumn, metric};
 
-/// Whether `name` is a metric column (not an input).
+/// Whether `name` is a metric column (not an input): one of the static
+/// metrics, or a requirement's margin or verdict (`req_…`, named by the campaign).
 pub fn is_metric(name: &str) -> bool {
-    metric(name).is_some()
+    metric(name).is_some() || name.starts_with(crate::output::trials::REQUIREMENT_PREFIX)
 }
 
 /// Where a result's trials table lives: one file, or the parts of a sharded

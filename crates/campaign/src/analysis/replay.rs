@@ -23,13 +23,74 @@ pub struct LawReplay {
     /// The row of `trials.parquet` for this trial and law.
     pub table: TrialMetrics,
     pub series: TimeSeries,
+    /// Each requirement's margin recomputed offline from `series` (campaign order).
+    pub margins: Vec<f64>,
+    /// The table's margins for this trial and law (`None` for a table written
+    /// before requirement columns existed).
+    pub table_margins: Option<Vec<f64>>,
 }
 
 impl LawReplay {
-    /// Every metric equal to the table's, bit for bit.
+    /// Every metric, and every requirement margin, equal to the table's, bit for bit.
     pub fn identical(&self) -> bool {
-        metric_bits(&self.metrics) == metric_bits(&self.table)
+        let margins = self.table_margins.as_ref().is_none_or(|t| {
+            t.len() == self.margins.len() && t.iter().zip(&self.margins).all(|(a, b)| a.to_bits() == b.to_bits())
+        });
+        metric_bits(&self.metrics) == metric_bits(&self.table) && margins
     }
+}
+
+/// Each requirement's margin, ρ(φ, 0), evaluated offline (by the
+/// definitions, `crosswind_sim::requirement::evaluate`) on the K + 1
+/// recorded samples of a replay: what the online monitors of the run must
+/// have given, to the bit.
+pub fn offline_margins(campaign: &Campaign, series: &TimeSeries) -> anyhow::Result<Vec<f64>> {
+    let conversion = crosswind_sim::requirement::Conversion::all(campaign.sim.band_m());
+    let samples: Vec<_> = series.with_final().map(|s| conversion.convert(s)).collect();
+    campaign
+        .requirements
+        .iter()
+        .map(|r| {
+            crosswind_sim::requirement::evaluate(&r.formula, campaign.sim.dt_s(), samples.as_slice())
+                .with_context(|| format!("requirement {}", r.name))
+        })
+        .collect()
+}
+
+/// The requirement margins of trial `trial` in the table, per law label, in
+/// the campaign's requirement order; `None` when the table has no
+/// requirement columns (written before they existed).
+pub fn table_margins(
+    trials: &TrialsTable,
+    campaign: &Campaign,
+    trial: u64,
+) -> anyhow::Result<Option<Vec<(String, Vec<f64>)>>> {
+    let names: Vec<String> = campaign
+        .requirements
+        .iter()
+        .map(|r| crate::output::trials::requirement_column_names(&r.name, &r.formula).0)
+        .collect();
+    let schema = trials.scan()?.collect_schema()?;
+    if names.iter().any(|n| schema.get(n.as_str()).is_none()) {
+        return Ok(None);
+    }
+    let mut cols = vec![col("law")];
+    cols.extend(names.iter().map(|n| col(n.as_str())));
+    let df = trials
+        .scan()?
+        .filter(col("trial").eq(lit(trial)))
+        .select(cols)
+        .collect_with_engine(Engine::Streaming)?
+        .unwrap_single();
+    let laws: Vec<String> = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
+    let mut rows: Vec<Vec<f64>> = vec![Vec::with_capacity(names.len()); laws.len()];
+    for n in &names {
+        let column = df.column(n.as_str())?.cast(&DataType::Float64)?;
+        for (row, v) in rows.iter_mut().zip(column.f64()?.iter()) {
+            row.push(v.unwrap_or(f64::NAN));
+        }
+    }
+    Ok(Some(laws.into_iter().zip(rows).collect()))
 }
 
 /// The metrics as bit patterns, one per column of [`crosswind_sim::METRICS`]
@@ -118,6 +179,7 @@ pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Ve
     // literal and fail inside the scan.
     check_trial(&trials, &campaign, trial)?;
     let rows = table_rows(&trials, trial).map_err(CommandError::Runtime)?;
+    let margin_rows = table_margins(&trials, &campaign, trial).map_err(CommandError::Runtime)?;
     if rows.is_empty() {
         return Err(InputError::Argument(format!(
             "--trial {trial}: {} has no such trial (trials are numbered from 0)",
@@ -145,7 +207,11 @@ pub fn replay(dir: &Path, trial: u64, law: Option<&str>) -> Result<(Campaign, Ve
             .ok_or_else(|| CommandError::Failed(format!("trial {trial} has no row for law {}", entry.label)))?;
         let mut series = TimeSeries::new(1);
         let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| CommandError::Runtime(e.into()))?;
-        out.push(LawReplay { law: entry.label.clone(), metrics, table, series });
+        let margins = offline_margins(&campaign, &series).map_err(CommandError::Runtime)?;
+        let table_margins = margin_rows
+            .as_ref()
+            .map(|rows| rows.iter().find(|(l, _)| *l == entry.label).map(|(_, m)| m.clone()).unwrap_or_default());
+        out.push(LawReplay { law: entry.label.clone(), metrics, table, series, margins, table_margins });
     }
     Ok((campaign, out))
 }

@@ -28,6 +28,31 @@ pub struct TableBuilder {
     /// Columns of the optional wind inputs, present only when the campaign
     /// enables them (a campaign without them writes today's table exactly).
     extra: ExtraColumns,
+    /// Per requirement (campaign order): its margin and verdict columns.
+    requirements: Vec<RequirementColumns>,
+}
+
+/// `req_<name>_margin[_<unit>]` (f64) and `req_<name>_ok` (bool) of one requirement.
+#[derive(Clone)]
+struct RequirementColumns {
+    margin_name: String,
+    ok_name: String,
+    margin: Vec<f64>,
+    ok: Vec<bool>,
+}
+
+/// Prefix of every requirement column (`analysis::is_metric` knows it).
+pub const REQUIREMENT_PREFIX: &str = "req_";
+
+/// The margin and verdict column names of requirement `name` with formula
+/// `formula`: the margin carries the predicates' unit (`_m`, `_deg`, …), or
+/// none when predicates of different units meet.
+pub fn requirement_column_names(name: &str, formula: &crosswind_sim::requirement::Formula) -> (String, String) {
+    let margin = match formula.unit() {
+        Some(u) if !u.suffix().is_empty() => format!("{REQUIREMENT_PREFIX}{name}_margin_{}", u.suffix()),
+        _ => format!("{REQUIREMENT_PREFIX}{name}_margin"),
+    };
+    (margin, format!("{REQUIREMENT_PREFIX}{name}_ok"))
 }
 
 /// The values of one metric column (typed as [`MetricType`]).
@@ -183,6 +208,14 @@ impl TableBuilder {
         let (names, severity) = extra_column_names(campaign);
         let mut t = Self::empty(gust_count);
         t.extra = ExtraColumns::new(names, severity);
+        t.requirements = campaign
+            .requirements
+            .iter()
+            .map(|r| {
+                let (margin_name, ok_name) = requirement_column_names(&r.name, &r.formula);
+                RequirementColumns { margin_name, ok_name, margin: vec![], ok: vec![] }
+            })
+            .collect();
         t
     }
 
@@ -197,7 +230,7 @@ impl TableBuilder {
     /// Appends one row per law of `result`.
     pub fn push(&mut self, campaign: &Campaign, result: &TrialResult) {
         let inp = &result.inputs;
-        for (entry, m) in campaign.laws.iter().zip(&result.metrics) {
+        for ((entry, m), margins) in campaign.laws.iter().zip(&result.metrics).zip(&result.margins) {
             self.trial.push(inp.trial);
             self.law.push(entry.label.clone());
             self.wind_speed_mps.push(inp.wind_speed_mps);
@@ -219,6 +252,11 @@ impl TableBuilder {
                 buffer.push((c.get)(m));
             }
             self.extra.push(inp);
+            assert_eq!(margins.len(), self.requirements.len(), "margins out of step with the requirements");
+            for (cols, &rho) in self.requirements.iter_mut().zip(margins) {
+                cols.margin.push(rho);
+                cols.ok.push(crosswind_sim::requirement::satisfied(rho));
+            }
         }
     }
 
@@ -227,8 +265,14 @@ impl TableBuilder {
         let height = self.len();
         let extra = self.extra.take();
         let fresh_extra = std::mem::take(&mut self.extra);
+        let fresh_requirements = self
+            .requirements
+            .iter()
+            .map(|r| RequirementColumns { margin: vec![], ok: vec![], ..r.clone() })
+            .collect();
         let t = std::mem::replace(self, Self::empty(self.gust_count));
         self.extra = fresh_extra;
+        self.requirements = fresh_requirements;
         let mut cols: Vec<Column> = vec![
             Column::new("trial".into(), t.trial),
             Column::new("law".into(), t.law),
@@ -255,6 +299,10 @@ impl TableBuilder {
             Column::new("offset_along_m".into(), t.offset_along_m),
         ]);
         cols.extend(t.metrics.into_iter().zip(METRICS).map(|(buffer, c)| buffer.into_column(c.name)));
+        for r in t.requirements {
+            cols.push(Column::new(r.margin_name.into(), r.margin));
+            cols.push(Column::new(r.ok_name.into(), r.ok));
+        }
         Ok(DataFrame::new(height, cols)?)
     }
 
@@ -272,6 +320,7 @@ impl TableBuilder {
             offset_along_m: vec![],
             metrics: METRICS.iter().map(|c| MetricBuffer::new(c.ty)).collect(),
             extra: ExtraColumns::default(),
+            requirements: vec![],
         }
     }
 }
@@ -353,8 +402,10 @@ mod tests {
     fn every_metric_is_a_typed_column_and_no_metric_passes_for_an_input() {
         let f = frame("ci-smoke.toml", 3);
         let names: Vec<String> = f.get_column_names().iter().map(|n| n.to_string()).collect();
-        // The metrics close the table, in METRICS order, each with its type.
-        let tail = &names[names.len() - METRICS.len()..];
+        // The metrics come last but for the requirements' columns (here the
+        // implicit band requirement's two), in METRICS order, each with its type.
+        assert_eq!(names[names.len() - 2..], ["req_band_margin_m", "req_band_ok"]);
+        let tail = &names[names.len() - 2 - METRICS.len()..names.len() - 2];
         assert_eq!(tail, METRICS.iter().map(|c| c.name).collect::<Vec<_>>().as_slice());
         for c in METRICS {
             let dtype = f.column(c.name).unwrap().dtype().clone();

@@ -24,6 +24,7 @@ use crate::error::InputError;
 use crate::laws::{LawInstance, LawSpec};
 use crosswind_core::GuidanceLaw;
 use crosswind_core::{Line, Orbit, OrbitDirection, Path, PathGeometry, Vec2};
+use crosswind_sim::requirement::{Formula, discretize, parse, render_caret};
 use crosswind_sim::vehicle::{AirspeedCommand, AirspeedDynamics, RollDynamics};
 use crosswind_sim::{GustShape, Severity, SimConfig, VehicleParams};
 use distribution::{Dist, DistSpec};
@@ -64,7 +65,36 @@ pub struct CampaignFile {
     pub wind_estimate: Option<WindEstimateSpec>,
     /// Errors of the position and ground velocity the laws see (perfect when absent).
     pub navigation: Option<NavigationSpec>,
+    /// Requirements evaluated on every trial (the implicit band requirement when absent).
+    #[serde(default, rename = "requirement")]
+    pub requirements: Vec<RequirementSpec>,
 }
+
+/// A `[[requirement]]` table: a name (it becomes column names) and an STL
+/// formula (the language of `crosswind_sim::requirement`).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RequirementSpec {
+    pub name: String,
+    pub spec: String,
+}
+
+/// A validated requirement: its formula parses and every window holds a
+/// sample at the campaign's `dt_s`.
+#[derive(Debug, Clone)]
+pub struct Requirement {
+    pub name: String,
+    pub spec: String,
+    pub formula: Formula,
+}
+
+/// The name and formula of the requirement a campaign without
+/// `[[requirement]]` gets: today's band criterion, whose margin is
+/// `band_m − peak_abs_error_m`.
+pub const IMPLICIT_REQUIREMENT: (&str, &str) = ("band", "always (abs(d) <= band)");
+
+/// Most requirements per campaign (each adds two columns).
+pub const MAX_REQUIREMENTS: usize = 32;
 
 /// One severity for every trial, or a list cycled by trial index.
 #[derive(Debug, Clone, Serialize)]
@@ -417,6 +447,8 @@ pub struct Campaign {
     pub path: Path,
     pub laws: Vec<LawEntry>,
     pub inputs: InputModel,
+    /// The requirements, in file order (the implicit band one when the file names none).
+    pub requirements: Vec<Requirement>,
     /// The file's text, stored in every result for replay.
     pub source_text: String,
     /// Where it was read from (for messages).
@@ -701,7 +733,10 @@ impl Campaign {
             ));
         }
 
+        let requirements = requirements(&f.requirements, &sim).map_err(|(key, msg)| bad(&key, msg))?;
+
         Ok(Campaign {
+            requirements,
             name: f.name,
             description: f.description,
             seed: f.seed,
@@ -761,6 +796,46 @@ fn turbulence_model(
 }
 
 /// Campaign names become folder names (`results/NAME`, `.NAME.partial`).
+/// Validates the `[[requirement]]` tables: names that make column names,
+/// distinct; specs that parse and whose every window holds a sample at the
+/// campaign's step (for the K + 1 samples a trial's monitors see). An error
+/// is (key path, message), the message the spec with a caret under the
+/// offending column.
+fn requirements(specs: &[RequirementSpec], sim: &SimConfig) -> Result<Vec<Requirement>, (String, String)> {
+    if specs.len() > MAX_REQUIREMENTS {
+        return Err(("requirement".into(), format!("at most {MAX_REQUIREMENTS} requirements, got {}", specs.len())));
+    }
+    let implicit = [RequirementSpec { name: IMPLICIT_REQUIREMENT.0.into(), spec: IMPLICIT_REQUIREMENT.1.into() }];
+    let specs = if specs.is_empty() { &implicit[..] } else { specs };
+    let samples = sim.steps() as usize + 1;
+    let mut out: Vec<Requirement> = Vec::with_capacity(specs.len());
+    for (i, r) in specs.iter().enumerate() {
+        let valid = !r.name.is_empty()
+            && r.name.len() <= 64
+            && r.name.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
+        if !valid {
+            return Err((
+                format!("requirement[{i}].name"),
+                format!("{:?}: use 1 to 64 of a-z, 0-9 and '_' (it becomes column names)", r.name),
+            ));
+        }
+        if out.iter().any(|o| o.name == r.name) {
+            return Err((format!("requirement[{i}].name"), format!("{:?} is used twice", r.name)));
+        }
+        let key = format!("requirement[{i}].spec");
+        let formula = parse(&r.spec).map_err(|e| (key.clone(), format!("\n{}", e.render(&r.spec))))?;
+        discretize(&formula, sim.dt_s(), samples).map_err(|e| {
+            let message = match e.column() {
+                Some(c) => render_caret(&r.spec, c, &e.to_string()),
+                None => e.to_string(),
+            };
+            (key.clone(), format!("\n{message}"))
+        })?;
+        out.push(Requirement { name: r.name.clone(), spec: r.spec.clone(), formula });
+    }
+    Ok(out)
+}
+
 fn check_name(name: &str) -> Result<(), String> {
     let allowed = "letters, digits, '-', '_' and '.' (not first); it becomes a folder name";
     if name.is_empty() {
