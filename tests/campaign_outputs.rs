@@ -202,3 +202,66 @@ fn paper_campaigns_reproduce_the_paper_command() {
         }
     }
 }
+
+/// ci-smoke with the issue's three requirements.
+fn three_requirements_campaign(dir: &Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(root().join("campaigns/ci-smoke.toml")).unwrap()
+        + r#"
+[[requirement]]
+name = "hold"
+spec = "always[10, end] (abs(d) <= 4)"
+
+[[requirement]]
+name = "recover"
+spec = "always (gust > 0.5 -> eventually[0, 15] always[0, 5] (abs(d) <= band))"
+
+[[requirement]]
+name = "saturation"
+spec = "always (eventually[0, 2] (abs(u_applied) < u_max))"
+"#;
+    let file = dir.join("three.toml");
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+#[test]
+fn requirement_columns_are_deterministic_and_replay_recomputes_them_offline() {
+    let tmp = TempDir::new("req-threads");
+    let file = three_requirements_campaign(tmp.path());
+    let f = file.to_str().unwrap();
+    let (a, b) = (tmp.path().join("one"), tmp.path().join("two"));
+    run_ok(f, &a, &["--threads", "1", "--trials", "40"]);
+    run_ok(f, &b, &["--threads", "2", "--trials", "40"]);
+    for name in ["trials.parquet", "summary.parquet"] {
+        assert_eq!(bytes(&a.join(name)), bytes(&b.join(name)), "{name}: 1 vs 2 threads");
+    }
+    let df = read(&a.join("trials.parquet"));
+    let margins = ["req_hold_margin_m", "req_recover_margin", "req_saturation_margin_mps2"];
+    for n in margins {
+        assert_eq!(df.column(n).unwrap().dtype(), &DataType::Float64, "{n}");
+    }
+    for n in ["req_hold_ok", "req_recover_ok", "req_saturation_ok"] {
+        assert_eq!(df.column(n).unwrap().dtype(), &DataType::Boolean, "{n}");
+    }
+    // Replay: margins recomputed offline from the recorded series equal the
+    // table's, read here independently, bit for bit; a changed table value is caught.
+    let trial = df.column("trial").unwrap().u64().unwrap().clone();
+    let laws = df.column("law").unwrap().str().unwrap().clone();
+    for t in [3u64, 22, 39] {
+        let (_, replays) = crosswind_campaign::analysis::replay::replay(&a, t, None).unwrap();
+        assert_eq!(replays.len(), 3);
+        for r in &replays {
+            assert!(r.identical(), "trial {t} {}: {:?} vs {:?}", r.law, r.margins, r.table_margins);
+            let i = (0..df.height()).find(|&i| trial.get(i) == Some(t) && laws.get(i) == Some(r.law.as_str())).unwrap();
+            for (k, n) in margins.iter().enumerate() {
+                let v = df.column(n).unwrap().f64().unwrap().get(i).unwrap();
+                assert_eq!(r.margins[k].to_bits(), v.to_bits(), "trial {t} {} {n}", r.law);
+            }
+            let mut altered = r.clone();
+            if let Some(m) = altered.table_margins.as_mut() {
+                m[1] = f64::from_bits(m[1].to_bits() ^ 1);
+            }
+            assert!(!altered.identical(), "a one-ulp margin difference must be caught");
+        }
+    }
+}

@@ -381,3 +381,33 @@ fn campaign_names_must_make_folder_names() {
     expect_bad_at_line("slash", &with("name = \"t\"", "name = \"a/b\""), &["name", "'/'"]);
     expect_bad_at_line("dot", &with("name = \"t\"", "name = \".hidden\""), &["name", "starts with '.'"]);
 }
+
+/// A requirement whose spec does not parse: exit 2, the key path, the spec
+/// with a caret under the offending column, nothing written.
+#[test]
+fn a_bad_requirement_spec_gets_a_caret_and_exit_2() {
+    let tmp = TempDir::new("bad-req");
+    let file = tmp.path().join("c.toml");
+    let text = format!("{}\n[[requirement]]\nname = \"hold\"\nspec = \"always[10, end] (abs(d) <= 4 and)\"\n", &*GOOD);
+    std::fs::write(&file, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = crosswind(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("c.toml") && err.contains("requirement[0].spec"), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    let at = lines.iter().position(|l| *l == "always[10, end] (abs(d) <= 4 and)").expect("the spec on its own line");
+    // The caret sits under the `)` that ends the `and` too early (column 33).
+    let caret = lines[at + 1];
+    assert_eq!(caret.find('^'), Some(32), "{err}");
+    assert!(!out.exists(), "output was written");
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1, "stray files");
+    // A duplicate name is refused the same way, naming the second table.
+    let twice = "\n[[requirement]]\nname = \"a\"\nspec = \"always (abs(d) <= 4)\"\n";
+    std::fs::write(&file, format!("{}{twice}{twice}", &*GOOD)).unwrap();
+    let o = crosswind(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("requirement[1].name") && err.contains("used twice"), "{err}");
+    assert!(!out.exists(), "output was written");
+}
