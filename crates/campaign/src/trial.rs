@@ -88,7 +88,8 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Result<Ve
         let mut laws = std::array::from_fn(|_| entry.prototype.clone());
         monitors.iter_mut().for_each(TrialMonitors::reset);
         let [m0, m1, m2, m3] = &mut monitors;
-        let mut observers = [m0.observer(NoRecord), m1.observer(NoRecord), m2.observer(NoRecord), m3.observer(NoRecord)];
+        let mut observers =
+            [m0.observer(NoRecord), m1.observer(NoRecord), m2.observer(NoRecord), m3.observer(NoRecord)];
         per_law.push(simulate_lanes_observed(
             &campaign.sim,
             campaign.vehicle,

@@ -57,14 +57,13 @@ pub fn offline_margins(campaign: &Campaign, series: &TimeSeries) -> anyhow::Resu
         .collect()
 }
 
+/// A law's label and its margins, one per requirement.
+pub type LawMargins = (String, Vec<f64>);
+
 /// The requirement margins of trial `trial` in the table, per law label, in
 /// the campaign's requirement order; `None` when the table has no
 /// requirement columns (written before they existed).
-pub fn table_margins(
-    trials: &TrialsTable,
-    campaign: &Campaign,
-    trial: u64,
-) -> anyhow::Result<Option<Vec<(String, Vec<f64>)>>> {
+pub fn table_margins(trials: &TrialsTable, campaign: &Campaign, trial: u64) -> anyhow::Result<Option<Vec<LawMargins>>> {
     let names: Vec<String> = campaign
         .requirements
         .iter()

@@ -290,7 +290,14 @@ pub fn run(dir: &Path, out: Option<&Path>) -> Result<ReportFiles, CommandError> 
             })?;
             let mut series = TimeSeries::new(1);
             let metrics = replay_law(&campaign, trial, k, &mut series).map_err(|e| rt(e.into()))?;
-            replays.push(LawReplay { law: law.clone(), metrics, table: metrics, series, margins: vec![], table_margins: None });
+            replays.push(LawReplay {
+                law: law.clone(),
+                metrics,
+                table: metrics,
+                series,
+                margins: vec![],
+                table_margins: None,
+            });
         }
         let names: Vec<&str> = group.iter().map(|(l, _)| l.as_str()).collect();
         let stem = format!("worst-trial-{trial}");

@@ -265,11 +265,8 @@ impl TableBuilder {
         let height = self.len();
         let extra = self.extra.take();
         let fresh_extra = std::mem::take(&mut self.extra);
-        let fresh_requirements = self
-            .requirements
-            .iter()
-            .map(|r| RequirementColumns { margin: vec![], ok: vec![], ..r.clone() })
-            .collect();
+        let fresh_requirements =
+            self.requirements.iter().map(|r| RequirementColumns { margin: vec![], ok: vec![], ..r.clone() }).collect();
         let t = std::mem::replace(self, Self::empty(self.gust_count));
         self.extra = fresh_extra;
         self.requirements = fresh_requirements;
