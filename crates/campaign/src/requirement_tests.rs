@@ -35,20 +35,35 @@ fn err(extra: &str) -> crate::error::InputError {
     Campaign::from_text(&format!("{}{extra}", smoke_text()), Path::new("bad.toml")).unwrap_err()
 }
 
-/// The implicit `band` requirement on 2 000 trials of ci-smoke (gusts,
-/// wind, offsets; three laws; 30 s): its margin is band − peak |d| to the
-/// bit on every row, and its verdict is today's "no violation" on every row.
+/// The band requirement on 2 000 trials of ci-smoke (gusts, wind, offsets;
+/// three laws; 30 s), evaluated by its MONITOR (the file names it
+/// explicitly, so the runner cannot take the metrics' shortcut): its margin
+/// is band − peak |d| to the bit on every row, and its verdict is today's
+/// "no violation" on every row. The implicit requirement (no
+/// `[[requirement]]`) is computed as band − peak; it gives the same rows.
 #[test]
 fn implicit_band_requirement_reproduces_the_band_metrics_on_2000_trials() {
+    let explicit = Campaign::from_text(
+        &format!("{}\n[[requirement]]\nname = \"band\"\nspec = \"always (abs(d) <= band)\"\n", smoke_text()),
+        Path::new("explicit.toml"),
+    )
+    .unwrap()
+    .with_trials(2000);
+    assert!(!explicit.implicit_band_only());
     let c = Campaign::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/ci-smoke.toml"))
         .unwrap()
         .with_trials(2000);
+    assert!(c.implicit_band_only());
     assert_eq!(c.requirements.len(), 1);
     assert_eq!((c.requirements[0].name.as_str(), c.requirements[0].spec.as_str()), ("band", "always (abs(d) <= band)"));
     let band = c.sim.band_m();
     let (mut rows, mut violated, mut verdicts_differ) = (0, 0, 0);
     for first in (0..2000).step_by(LANES) {
-        for r in run_trial_group(&c, first, LANES as u64).unwrap() {
+        let implicit = run_trial_group(&c, first, LANES as u64).unwrap();
+        let monitored = run_trial_group(&explicit, first, LANES as u64).unwrap();
+        for (r, i) in monitored.iter().zip(&implicit) {
+            assert_eq!(r.metrics, i.metrics, "monitors change no metric");
+            assert_eq!(r.margins, i.margins, "trial {}: implicit shortcut = monitor", r.inputs.trial);
             for (m, margins) in r.metrics.iter().zip(&r.margins) {
                 rows += 1;
                 let rho = margins[0];

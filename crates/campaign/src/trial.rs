@@ -4,7 +4,8 @@ use crate::sampling::{CampaignNavigation, CampaignWind, SampleError, TrialInputs
 use crate::spec::Campaign;
 use crosswind_sim::requirement::TrialMonitors;
 use crosswind_sim::{
-    InitialState, NoRecord, Observer, TrialMetrics, simulate_lanes_observed, simulate_with_navigation,
+    InitialState, NoRecord, Observer, TrialMetrics, simulate_lanes_observed, simulate_lanes_with_navigation,
+    simulate_with_navigation,
 };
 
 /// The inputs of a trial, each law's metrics and each law's requirement
@@ -24,6 +25,13 @@ pub fn trial_monitors(campaign: &Campaign) -> TrialMonitors {
         .unwrap_or_else(|e| unreachable!("requirements validated at load: {e}"))
 }
 
+/// The implicit band requirement's margin from the metrics: ρ(always
+/// (abs(d) <= band), 0) = band − max |d| over the K + 1 samples = band −
+/// peak (the same subtraction of the same numbers, so the same bits).
+fn band_margin(campaign: &Campaign, m: &TrialMetrics) -> f64 {
+    campaign.sim.band_m() - m.peak_abs_error_m
+}
+
 /// ρ(φ, 0) of each monitor (a monitor always sees the final state, so it has a value).
 fn margins(monitors: &mut TrialMonitors) -> Vec<f64> {
     monitors.margins().map(|m| m.unwrap_or(f64::NAN)).collect()
@@ -35,9 +43,17 @@ pub fn run_trial(campaign: &Campaign, trial: u64) -> Result<TrialResult, SampleE
     let mut wind = inputs.wind_model(campaign)?;
     let mut nav = inputs.navigation_model(campaign)?;
     let initial = inputs.initial_state(campaign);
-    let mut monitors = trial_monitors(campaign);
     let mut metrics = Vec::with_capacity(campaign.laws.len());
     let mut per_law = Vec::with_capacity(campaign.laws.len());
+    if campaign.implicit_band_only() {
+        for k in 0..campaign.laws.len() {
+            let m = fly(campaign, k, &mut wind, &mut nav, initial, &mut NoRecord);
+            per_law.push(vec![band_margin(campaign, &m)]);
+            metrics.push(m);
+        }
+        return Ok(TrialResult { inputs, metrics, margins: per_law });
+    }
+    let mut monitors = trial_monitors(campaign);
     for k in 0..campaign.laws.len() {
         monitors.reset();
         metrics.push(fly(campaign, k, &mut wind, &mut nav, initial, &mut monitors.observer(NoRecord)));
@@ -81,6 +97,30 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Result<Ve
         w2.navigation_model(campaign)?,
         w3.navigation_model(campaign)?,
     ];
+    if campaign.implicit_band_only() {
+        let mut per_law = Vec::with_capacity(campaign.laws.len());
+        for entry in &campaign.laws {
+            let mut laws = std::array::from_fn(|_| entry.prototype.clone());
+            per_law.push(simulate_lanes_with_navigation(
+                &campaign.sim,
+                campaign.vehicle,
+                &campaign.path,
+                &mut laws,
+                &mut winds,
+                &mut navs,
+                &initial,
+            ));
+        }
+        return Ok(inputs
+            .into_iter()
+            .enumerate()
+            .map(|(i, inputs)| TrialResult {
+                inputs,
+                metrics: per_law.iter().map(|m| m[i]).collect(),
+                margins: per_law.iter().map(|m| vec![band_margin(campaign, &m[i])]).collect(),
+            })
+            .collect());
+    }
     let mut monitors: [TrialMonitors; LANES] = std::array::from_fn(|_| trial_monitors(campaign));
     let mut per_law = Vec::with_capacity(campaign.laws.len());
     let mut margins_per_law: Vec<[Vec<f64>; LANES]> = Vec::with_capacity(campaign.laws.len());

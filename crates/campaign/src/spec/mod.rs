@@ -449,6 +449,8 @@ pub struct Campaign {
     pub inputs: InputModel,
     /// The requirements, in file order (the implicit band one when the file names none).
     pub requirements: Vec<Requirement>,
+    /// How many `[[requirement]]` tables the file has (0: the implicit one).
+    pub source_requirements: usize,
     /// The file's text, stored in every result for replay.
     pub source_text: String,
     /// Where it was read from (for messages).
@@ -458,6 +460,15 @@ pub struct Campaign {
 }
 
 impl Campaign {
+    /// True when the campaign names no `[[requirement]]`: its one
+    /// requirement is the implicit band criterion, whose margin is
+    /// `band_m − peak_abs_error_m` to the bit (the monitor and the metrics
+    /// see the same K + 1 samples; tested in `requirement_tests`), so the
+    /// runner takes it from the metrics and flies without monitors.
+    pub fn implicit_band_only(&self) -> bool {
+        self.source_requirements == 0
+    }
+
     /// Reads and validates a campaign file.
     pub fn load(path: &FsPath) -> Result<Self, InputError> {
         let bytes = std::fs::read(path).map_err(|e| InputError::read(path, e))?;
@@ -737,6 +748,7 @@ impl Campaign {
 
         Ok(Campaign {
             requirements,
+            source_requirements: f.requirements.len(),
             name: f.name,
             description: f.description,
             seed: f.seed,
