@@ -43,21 +43,24 @@ pub fn run_trial(campaign: &Campaign, trial: u64) -> Result<TrialResult, SampleE
     let mut wind = inputs.wind_model(campaign)?;
     let mut nav = inputs.navigation_model(campaign)?;
     let initial = inputs.initial_state(campaign);
+    // Monitors only for named requirements: the implicit one is read off the metrics.
+    let mut monitors = (!campaign.implicit_band_only()).then(|| trial_monitors(campaign));
     let mut metrics = Vec::with_capacity(campaign.laws.len());
     let mut per_law = Vec::with_capacity(campaign.laws.len());
-    if campaign.implicit_band_only() {
-        for k in 0..campaign.laws.len() {
-            let m = fly(campaign, k, &mut wind, &mut nav, initial, &mut NoRecord);
-            per_law.push(vec![band_margin(campaign, &m)]);
-            metrics.push(m);
-        }
-        return Ok(TrialResult { inputs, metrics, margins: per_law });
-    }
-    let mut monitors = trial_monitors(campaign);
     for k in 0..campaign.laws.len() {
-        monitors.reset();
-        metrics.push(fly(campaign, k, &mut wind, &mut nav, initial, &mut monitors.observer(NoRecord)));
-        per_law.push(margins(&mut monitors));
+        let (m, margins) = match monitors.as_mut() {
+            None => {
+                let m = fly(campaign, k, &mut wind, &mut nav, initial, &mut NoRecord);
+                (m, vec![band_margin(campaign, &m)])
+            }
+            Some(monitors) => {
+                monitors.reset();
+                let m = fly(campaign, k, &mut wind, &mut nav, initial, &mut monitors.observer(NoRecord));
+                (m, margins(monitors))
+            }
+        };
+        metrics.push(m);
+        per_law.push(margins);
     }
     Ok(TrialResult { inputs, metrics, margins: per_law })
 }
@@ -97,50 +100,39 @@ pub fn run_trial_group(campaign: &Campaign, first: u64, count: u64) -> Result<Ve
         w2.navigation_model(campaign)?,
         w3.navigation_model(campaign)?,
     ];
-    if campaign.implicit_band_only() {
-        let mut per_law = Vec::with_capacity(campaign.laws.len());
-        for entry in &campaign.laws {
-            let mut laws = std::array::from_fn(|_| entry.prototype.clone());
-            per_law.push(simulate_lanes_with_navigation(
-                &campaign.sim,
-                campaign.vehicle,
-                &campaign.path,
-                &mut laws,
-                &mut winds,
-                &mut navs,
-                &initial,
-            ));
-        }
-        return Ok(inputs
-            .into_iter()
-            .enumerate()
-            .map(|(i, inputs)| TrialResult {
-                inputs,
-                metrics: per_law.iter().map(|m| m[i]).collect(),
-                margins: per_law.iter().map(|m| vec![band_margin(campaign, &m[i])]).collect(),
-            })
-            .collect());
-    }
-    let mut monitors: [TrialMonitors; LANES] = std::array::from_fn(|_| trial_monitors(campaign));
+    let mut monitors: Option<[TrialMonitors; LANES]> =
+        (!campaign.implicit_band_only()).then(|| std::array::from_fn(|_| trial_monitors(campaign)));
     let mut per_law = Vec::with_capacity(campaign.laws.len());
     let mut margins_per_law: Vec<[Vec<f64>; LANES]> = Vec::with_capacity(campaign.laws.len());
     for entry in &campaign.laws {
         let mut laws = std::array::from_fn(|_| entry.prototype.clone());
-        monitors.iter_mut().for_each(TrialMonitors::reset);
-        let [m0, m1, m2, m3] = &mut monitors;
-        let mut observers =
-            [m0.observer(NoRecord), m1.observer(NoRecord), m2.observer(NoRecord), m3.observer(NoRecord)];
-        per_law.push(simulate_lanes_observed(
-            &campaign.sim,
-            campaign.vehicle,
-            &campaign.path,
-            &mut laws,
-            &mut winds,
-            &mut navs,
-            &initial,
-            &mut observers,
-        ));
-        margins_per_law.push(std::array::from_fn(|i| margins(&mut monitors[i])));
+        let (sim, vehicle, path) = (&campaign.sim, campaign.vehicle, &campaign.path);
+        let (metrics, margins) = match monitors.as_mut() {
+            None => {
+                let m = simulate_lanes_with_navigation(sim, vehicle, path, &mut laws, &mut winds, &mut navs, &initial);
+                let margins = std::array::from_fn(|i| vec![band_margin(campaign, &m[i])]);
+                (m, margins)
+            }
+            Some(monitors) => {
+                monitors.iter_mut().for_each(TrialMonitors::reset);
+                let [m0, m1, m2, m3] = monitors;
+                let mut observers =
+                    [m0.observer(NoRecord), m1.observer(NoRecord), m2.observer(NoRecord), m3.observer(NoRecord)];
+                let m = simulate_lanes_observed(
+                    sim,
+                    vehicle,
+                    path,
+                    &mut laws,
+                    &mut winds,
+                    &mut navs,
+                    &initial,
+                    &mut observers,
+                );
+                (m, std::array::from_fn(|i| margins(&mut monitors[i])))
+            }
+        };
+        per_law.push(metrics);
+        margins_per_law.push(margins);
     }
     Ok(inputs
         .into_iter()

@@ -1,7 +1,16 @@
-//! `Monitor::push` allocates nothing: a counting global allocator sees no
-//! allocation on this thread between the monitor's construction and `finish`.
+//! Requirement monitors allocate nothing once built: a counting global
+//! allocator sees no allocation on this thread between a monitor's
+//! construction and `finish`, nor while whole trials are flown with
+//! `TrialMonitors` (alone and in lock-step lanes) and their margins read.
 
-use crosswind_sim::requirement::{Monitor, SignalSample, evaluate, parse};
+use crosswind_core::guidance::Nlgl;
+use crosswind_core::{Orbit, OrbitDirection, Path, Vec2};
+use crosswind_sim::noise::SplitMixGaussian;
+use crosswind_sim::requirement::{Formula, Monitor, SignalSample, TrialMonitors, evaluate, parse};
+use crosswind_sim::{
+    DrydenParams, DrydenTurbulence, GustShape, InitialState, MeanWind, NoRecord, OneMinusCosineGust, PerfectNavigation,
+    Severity, SimConfig, TrialWind, VehicleParams, simulate, simulate_lanes_observed,
+};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -74,4 +83,76 @@ fn push_and_finish_allocate_nothing() {
             m.reset();
         }
     }
+}
+
+#[test]
+fn trials_flown_with_monitors_allocate_nothing() {
+    let before = allocations();
+    let v: Vec<u64> = Vec::with_capacity(8);
+    assert!(allocations() > before && v.capacity() >= 8, "the counter sees this thread's allocations");
+    let formulas: Vec<Formula> = [
+        "always (abs(d) <= band)",
+        "always[10, end] (abs(d) <= 4)",
+        "always (gust > 0.5 -> eventually[0, 15] always[0, 5] (abs(d) <= band))",
+        "always (eventually[0, 2] (abs(u_applied) < u_max))",
+        "always (abs(heading_error_deg) < 90 and ground_speed_mps > 5 and wind_speed_mps < 30)",
+    ]
+    .iter()
+    .map(|s| parse(s).unwrap())
+    .collect();
+    let cfg = SimConfig::new(0.01, 40.0, 4.0).unwrap();
+    let path = Path::Orbit(Orbit::new(Vec2::ZERO, 200.0, OrbitDirection::CounterClockwise).unwrap());
+    let vehicle = VehicleParams::from_turn_radius(25.0, 150.0).unwrap();
+    let init = InitialState { position_m: Vec2::new(215.0, 0.0), heading_rad: 1.5 };
+    let gust = OneMinusCosineGust {
+        onset_s: 12.0,
+        duration_s: 4.0,
+        amplitude_mps: 7.0,
+        direction: Vec2::from_angle(0.5),
+        shape: GustShape::Pulse,
+    };
+    let p = DrydenParams::low_altitude(100.0, Severity::Severe.w20_mps(), 25.0);
+    let turbulence = DrydenTurbulence::new(p, 0.01, 0.0, SplitMixGaussian::new(5), SplitMixGaussian::new(6)).unwrap();
+    let mut wind = TrialWind::new(MeanWind::Steady(Vec2::new(8.0, 0.0)), vec![gust], Some(turbulence), None);
+    let mut monitors = TrialMonitors::new(&formulas, &cfg, cfg.band_m()).unwrap();
+    let mut margins = [0.0f64; 5];
+    let mut first = None;
+    for round in 0..2 {
+        let before = allocations();
+        monitors.reset();
+        simulate(&cfg, vehicle, &path, &mut Nlgl::default(), &mut wind, init, &mut monitors.observer(NoRecord));
+        for (out, m) in margins.iter_mut().zip(monitors.margins()) {
+            *out = m.unwrap();
+        }
+        assert_eq!(allocations(), before, "round {round} allocated");
+        // The same trial again gives the same margins (the reset is complete).
+        assert_eq!(*first.get_or_insert(margins.map(f64::to_bits)), margins.map(f64::to_bits));
+    }
+
+    let mut lanes: [TrialMonitors; 4] = std::array::from_fn(|_| monitors.clone());
+    let mut winds = [wind.clone(), wind.clone(), wind.clone(), wind];
+    let before = allocations();
+    let mut observers = lanes.each_mut().map(|m| {
+        m.reset();
+        m.observer(NoRecord)
+    });
+    let mut laws = [Nlgl::default(); 4];
+    simulate_lanes_observed(
+        &cfg,
+        vehicle,
+        &path,
+        &mut laws,
+        &mut winds,
+        &mut [PerfectNavigation; 4],
+        &[init; 4],
+        &mut observers,
+    );
+    drop(observers);
+    for m in &mut lanes {
+        for (out, rho) in margins.iter_mut().zip(m.margins()) {
+            *out = rho.unwrap();
+        }
+        assert_eq!(Some(margins.map(f64::to_bits)), first);
+    }
+    assert_eq!(allocations(), before, "lanes allocated");
 }

@@ -73,15 +73,7 @@ pub fn table_margins(trials: &TrialsTable, campaign: &Campaign, trial: u64) -> a
     if names.iter().any(|n| schema.get(n.as_str()).is_none()) {
         return Ok(None);
     }
-    let mut cols = vec![col("law")];
-    cols.extend(names.iter().map(|n| col(n.as_str())));
-    let df = trials
-        .scan()?
-        .filter(col("trial").eq(lit(trial)))
-        .select(cols)
-        .collect_with_engine(Engine::Streaming)?
-        .unwrap_single();
-    let laws: Vec<String> = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
+    let (laws, df) = trial_columns(trials, trial, names.iter().map(String::as_str))?;
     let mut rows: Vec<Vec<f64>> = vec![Vec::with_capacity(names.len()); laws.len()];
     for n in &names {
         let column = df.column(n.as_str())?.cast(&DataType::Float64)?;
@@ -127,17 +119,28 @@ fn check_trial(table: &TrialsTable, campaign: &Campaign, trial: u64) -> Result<(
     Ok(())
 }
 
-/// The metric rows of trial `trial` in the table, per law label.
-pub fn table_rows(trials: &TrialsTable, trial: u64) -> anyhow::Result<Vec<(String, TrialMetrics)>> {
+/// The rows of trial `trial` (one per law, in table order): their law labels
+/// and the named columns.
+fn trial_columns<'a>(
+    trials: &TrialsTable,
+    trial: u64,
+    columns: impl Iterator<Item = &'a str>,
+) -> anyhow::Result<(Vec<String>, DataFrame)> {
     let mut cols = vec![col("law")];
-    cols.extend(METRICS.iter().map(|c| col(c.name)));
+    cols.extend(columns.map(col));
     let df = trials
         .scan()?
         .filter(col("trial").eq(lit(trial)))
         .select(cols)
         .collect_with_engine(Engine::Streaming)?
         .unwrap_single();
-    let laws: Vec<String> = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
+    let laws = df.column("law")?.str()?.iter().map(|v| v.unwrap_or_default().to_string()).collect();
+    Ok((laws, df))
+}
+
+/// The metric rows of trial `trial` in the table, per law label.
+pub fn table_rows(trials: &TrialsTable, trial: u64) -> anyhow::Result<Vec<(String, TrialMetrics)>> {
+    let (laws, df) = trial_columns(trials, trial, METRICS.iter().map(|c| c.name))?;
     let mut rows: Vec<TrialMetrics> = vec![TrialMetrics::placeholder(); laws.len()];
     for c in METRICS {
         let column = df.column(c.name)?;
