@@ -7,8 +7,11 @@
 //!   field) that takes the campaign's line (`LaneLaw::supports_line`: the
 //!   vector field's only below |angle| = 2¹⁹ rad);
 //! - the course is a line (not an orbit, not a mission);
-//! - the campaign names no requirement (the lanes feed no monitors; the
-//!   implicit band margin is read off the metrics, as in the scalar path);
+//! - with requirements or without: a lane hands its trial's monitors the
+//!   samples the scalar loop hands them (`LineLanes::fly_observed`; the
+//!   monitors themselves run per lane, after each vectorised step); without
+//!   named requirements the implicit band margin is read off the metrics, as
+//!   in the scalar path;
 //! - the vehicle is the paper's (no roll or airspeed dynamics) and a clipped
 //!   command turns less than 0.1 rad per step (`LineLanes::new`);
 //! - per trial: a steady mean wind with at most one gust, no turbulence, no
@@ -24,11 +27,14 @@
 use crate::laws::LawInstance;
 use crate::sampling::{CampaignNavigation, CampaignWind, SampleError, TrialInputs};
 use crate::spec::Campaign;
-use crate::trial::{LANES, TrialResult, band_margin, fly, fly_group, run_input_group, run_inputs};
+use crate::trial::{
+    LANES, TrialResult, band_margin, fly, fly_group, margins, run_input_group, run_inputs, trial_monitors,
+};
 use crosswind_core::Path;
 use crosswind_sim::lanes::{
     AoglLanes, CarrotLanes, Isa, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
 };
+use crosswind_sim::requirement::TrialMonitors;
 use crosswind_sim::wind::MeanWind;
 use crosswind_sim::{InitialState, NoRecord, TrialMetrics};
 
@@ -71,9 +77,22 @@ impl LaneForm {
         with_lane_law!(self, l => l.supports_line(line))
     }
 
-    /// The first `n` trials of `padded`, flown in one lane group.
-    fn fly(&self, lanes: &LineLanes, padded: &[LineTrial; BLOCK], n: usize) -> Vec<TrialMetrics> {
-        with_lane_law!(self, l => lanes.fly::<_, BLOCK>(l, padded)[..n].to_vec())
+    /// The first `n` trials of `padded`, flown in one lane group, each
+    /// lane's samples handed to its trial's monitors when there are any.
+    fn fly(
+        &self,
+        lanes: &LineLanes,
+        padded: &[LineTrial; BLOCK],
+        n: usize,
+        monitors: Option<&mut [TrialMonitors; BLOCK]>,
+    ) -> Vec<TrialMetrics> {
+        match monitors {
+            None => with_lane_law!(self, l => lanes.fly::<_, BLOCK>(l, padded)[..n].to_vec()),
+            Some(monitors) => {
+                let mut observers = monitors.each_mut().map(|m| m.observer(NoRecord));
+                with_lane_law!(self, l => lanes.fly_observed::<_, _, BLOCK>(l, padded, &mut observers)[..n].to_vec())
+            }
+        }
     }
 }
 
@@ -89,7 +108,7 @@ impl LanePlan {
     /// None when no flight of the campaign can use the lanes (module doc),
     /// or when they are turned off.
     pub fn for_campaign(campaign: &Campaign) -> Option<Self> {
-        if lanes_turned_off() || campaign.mission.is_some() || !campaign.implicit_band_only() {
+        if lanes_turned_off() || campaign.mission.is_some() {
             return None;
         }
         let Path::Line(line) = &campaign.path else {
@@ -175,22 +194,33 @@ pub fn run_input_block(
     }
     let padded: [LineTrial; BLOCK] = std::array::from_fn(|i| trials.get(i).copied().unwrap_or(trials[0]));
     let n = trials.len();
-    let per_law: Vec<Vec<TrialMetrics>> = plan
-        .laws
-        .iter()
-        .enumerate()
-        .map(|(k, form)| match form {
-            Some(form) => form.fly(&plan.lanes, &padded, n),
-            None => scalar_law(campaign, k, &mut winds, &mut navs, &trials),
-        })
-        .collect();
+    // Monitors only for named requirements: the implicit one is read off the metrics.
+    let mut monitors: Option<Box<[TrialMonitors; BLOCK]>> =
+        (!campaign.implicit_band_only()).then(|| Box::new(std::array::from_fn(|_| trial_monitors(campaign))));
+    let mut per_law: Vec<Vec<TrialMetrics>> = Vec::with_capacity(plan.laws.len());
+    let mut margins_per_law: Vec<Vec<Vec<f64>>> = Vec::with_capacity(plan.laws.len());
+    for (k, form) in plan.laws.iter().enumerate() {
+        if let Some(m) = monitors.as_deref_mut() {
+            m.iter_mut().for_each(TrialMonitors::reset);
+        }
+        let metrics = match form {
+            Some(form) => form.fly(&plan.lanes, &padded, n, monitors.as_deref_mut()),
+            None => scalar_law(campaign, k, &mut winds, &mut navs, &trials, monitors.as_deref_mut()),
+        };
+        margins_per_law.push(match monitors.as_deref_mut() {
+            Some(m) => m[..n].iter_mut().map(margins).collect(),
+            None => metrics.iter().map(|m| vec![band_margin(campaign, m)]).collect(),
+        });
+        per_law.push(metrics);
+    }
     Ok(inputs
         .into_iter()
         .enumerate()
-        .map(|(i, inputs)| {
-            let metrics: Vec<TrialMetrics> = per_law.iter().map(|m| m[i]).collect();
-            let margins = metrics.iter().map(|m| vec![band_margin(campaign, m)]).collect();
-            TrialResult { inputs, metrics, margins, missions: Vec::new() }
+        .map(|(i, inputs)| TrialResult {
+            inputs,
+            metrics: per_law.iter().map(|m| m[i]).collect(),
+            margins: margins_per_law.iter_mut().map(|m| std::mem::take(&mut m[i])).collect(),
+            missions: Vec::new(),
         })
         .collect())
 }
@@ -203,18 +233,32 @@ fn scalar_law(
     winds: &mut [CampaignWind],
     navs: &mut [CampaignNavigation],
     trials: &[LineTrial],
+    mut monitors: Option<&mut [TrialMonitors; BLOCK]>,
 ) -> Vec<TrialMetrics> {
     let mut out = Vec::with_capacity(trials.len());
     let full = trials.len() / LANES * LANES;
     for start in (0..full).step_by(LANES) {
         let group = start..start + LANES;
         let w: &mut [CampaignWind; LANES] = (&mut winds[group.clone()]).try_into().expect("a group of LANES");
-        let v: &mut [CampaignNavigation; LANES] = (&mut navs[group]).try_into().expect("a group of LANES");
+        let v: &mut [CampaignNavigation; LANES] = (&mut navs[group.clone()]).try_into().expect("a group of LANES");
         let initial: [InitialState; LANES] = std::array::from_fn(|i| trials[start + i].initial);
-        out.extend(fly_group(campaign, law_index, w, v, &initial, &mut [NoRecord; LANES]).map(|f| f.0));
+        let flown = match monitors.as_deref_mut() {
+            None => fly_group(campaign, law_index, w, v, &initial, &mut [NoRecord; LANES]),
+            Some(m) => {
+                let m: &mut [TrialMonitors; LANES] = (&mut m[group]).try_into().expect("a group of LANES");
+                fly_group(campaign, law_index, w, v, &initial, &mut m.each_mut().map(|m| m.observer(NoRecord)))
+            }
+        };
+        out.extend(flown.map(|f| f.0));
     }
     for i in full..trials.len() {
-        out.push(fly(campaign, law_index, &mut winds[i], &mut navs[i], trials[i].initial, &mut NoRecord).0);
+        let flown = match monitors.as_deref_mut() {
+            None => fly(campaign, law_index, &mut winds[i], &mut navs[i], trials[i].initial, &mut NoRecord),
+            Some(m) => {
+                fly(campaign, law_index, &mut winds[i], &mut navs[i], trials[i].initial, &mut m[i].observer(NoRecord))
+            }
+        };
+        out.push(flown.0);
     }
     out
 }
@@ -343,9 +387,36 @@ mod tests {
     }
 
     #[test]
+    fn requirements_are_monitored_from_the_lanes_bit_for_bit() {
+        // The shipped files, requirements and all: hold, recover (reads the
+        // gust signal), saturation (reads u before clipping); all-laws-line
+        // with its scalar laws monitored beside the lanes.
+        for (name, lane_laws) in [("high-wind-line.toml", 2), ("all-laws-line.toml", 6)] {
+            let c = load(name, |t| t);
+            assert!(!c.implicit_band_only(), "{name} names requirements");
+            let plan = LanePlan::for_campaign(&c).expect("requirements do not keep a campaign off the lanes");
+            assert_eq!(plan.lane_laws(), lane_laws);
+            let mut failed = 0;
+            for (first, count) in [(0, 16), (201, 11)] {
+                let block = run_trial_block(&c, Some(&plan), first, count).unwrap();
+                for (i, r) in block.iter().enumerate() {
+                    let alone = run_trial(&c, first + i as u64).unwrap();
+                    assert_eq!(r.margins.len(), c.laws.len());
+                    for (a, b) in r.margins.iter().flatten().zip(alone.margins.iter().flatten()) {
+                        assert_eq!(a.to_bits(), b.to_bits(), "{name}: trial {}", first + i as u64);
+                        failed += (*a < 0.0) as usize;
+                    }
+                    assert_eq!(*r, alone, "{name}: trial {}", first + i as u64);
+                }
+            }
+            // Not vacuous: some margins are negative (failed), most are not.
+            assert!(failed > 0, "{name}: no requirement failed");
+        }
+    }
+
+    #[test]
     fn campaigns_the_lanes_do_not_model_keep_the_scalar_path() {
-        // Requirements named, an orbit, turbulence (per trial), a mission.
-        assert!(LanePlan::for_campaign(&load("high-wind-line.toml", |t| t)).is_none());
+        // An orbit, turbulence (per trial), a mission.
         assert!(LanePlan::for_campaign(&load("all-laws-orbit.toml", without_requirements)).is_none());
         assert!(LanePlan::for_campaign(&load("ecc-square-mission.toml", without_requirements)).is_none());
         let turbulent = load("turbulence-line.toml", without_requirements);

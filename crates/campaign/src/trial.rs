@@ -43,7 +43,7 @@ pub(crate) fn band_margin(campaign: &Campaign, m: &TrialMetrics) -> f64 {
 }
 
 /// ρ(φ, 0) of each monitor (a monitor always sees the final state, so it has a value).
-fn margins(monitors: &mut TrialMonitors) -> Vec<f64> {
+pub(crate) fn margins(monitors: &mut TrialMonitors) -> Vec<f64> {
     monitors.margins().map(|m| m.unwrap_or(f64::NAN)).collect()
 }
 

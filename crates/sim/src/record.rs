@@ -56,6 +56,17 @@ pub trait Observer {
     /// diverged).
     fn record(&mut self, sample: &Sample);
 
+    /// [`Observer::record`] of each sample of `samples`, in order: what the
+    /// lane groups call, a chunk of a lane's steps at a time. Observers
+    /// that do better with a run at a time (requirement monitors: one
+    /// dispatch per run, not per sample) override it, with the same result.
+    #[inline]
+    fn record_run(&mut self, samples: &[Sample]) {
+        for s in samples {
+            self.record(s);
+        }
+    }
+
     /// The state after the last step, once per trial, after the last
     /// [`Observer::record`]: t = K·dt for a trial that ran its K steps, or
     /// the state at which a diverged trial stopped (the step it did not
@@ -92,6 +103,10 @@ impl<O: Observer + ?Sized> Observer for &mut O {
     #[inline(always)]
     fn record(&mut self, sample: &Sample) {
         (**self).record(sample)
+    }
+    #[inline(always)]
+    fn record_run(&mut self, samples: &[Sample]) {
+        (**self).record_run(samples)
     }
     #[inline(always)]
     fn record_final(&mut self, final_sample: &Sample) {

@@ -9,6 +9,7 @@
 use super::LineTrial;
 use super::group::{LaneLaw, Setup, fly};
 use crate::metrics::TrialMetrics;
+use crate::record::Observer;
 
 /// Which compiled copy of the group loop runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -58,39 +59,55 @@ impl Isa {
     }
 }
 
-fn fly_baseline<L: LaneLaw, const W: usize>(s: &Setup, law: &L, trials: &[LineTrial; W]) -> [TrialMetrics; W] {
-    fly(s, law, trials)
+fn fly_baseline<L: LaneLaw, O: Observer, const W: usize>(
+    s: &Setup,
+    law: &L,
+    trials: &[LineTrial; W],
+    observers: &mut [O; W],
+) -> [TrialMetrics; W] {
+    fly(s, law, trials, observers)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn fly_avx2<L: LaneLaw, const W: usize>(s: &Setup, law: &L, trials: &[LineTrial; W]) -> [TrialMetrics; W] {
-    fly(s, law, trials)
+fn fly_avx2<L: LaneLaw, O: Observer, const W: usize>(
+    s: &Setup,
+    law: &L,
+    trials: &[LineTrial; W],
+    observers: &mut [O; W],
+) -> [TrialMetrics; W] {
+    fly(s, law, trials, observers)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn fly_avx512<L: LaneLaw, const W: usize>(s: &Setup, law: &L, trials: &[LineTrial; W]) -> [TrialMetrics; W] {
-    fly(s, law, trials)
+fn fly_avx512<L: LaneLaw, O: Observer, const W: usize>(
+    s: &Setup,
+    law: &L,
+    trials: &[LineTrial; W],
+    observers: &mut [O; W],
+) -> [TrialMetrics; W] {
+    fly(s, law, trials, observers)
 }
 
 /// One group on `isa`; the caller has checked [`Isa::available`].
-pub(crate) fn fly_group<L: LaneLaw, const W: usize>(
+pub(crate) fn fly_group<L: LaneLaw, O: Observer, const W: usize>(
     isa: Isa,
     s: &Setup,
     law: &L,
     trials: &[LineTrial; W],
+    observers: &mut [O; W],
 ) -> [TrialMetrics; W] {
     debug_assert!(isa.available());
     match isa {
-        Isa::Baseline => fly_baseline(s, law, trials),
+        Isa::Baseline => fly_baseline(s, law, trials, observers),
         // SAFETY: the caller checked that the CPU has AVX2 (`Isa::available`).
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { fly_avx2(s, law, trials) },
+        Isa::Avx2 => unsafe { fly_avx2(s, law, trials, observers) },
         // SAFETY: the caller checked that the CPU has AVX-512F.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { fly_avx512(s, law, trials) },
+        Isa::Avx512 => unsafe { fly_avx512(s, law, trials, observers) },
         #[cfg(not(target_arch = "x86_64"))]
-        _ => fly_baseline(s, law, trials),
+        _ => fly_baseline(s, law, trials, observers),
     }
 }

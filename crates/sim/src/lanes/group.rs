@@ -12,6 +12,8 @@
 
 use super::LineTrial;
 use crate::metrics::{MetricsAccumulator, TrialMetrics};
+use crate::record::{Observer, Sample};
+use crate::wind::OneMinusCosineGust;
 use crosswind_core::{Line, PathGeometry, Vec2, vmath};
 
 /// What a lane law reads at one step of one lane (the truth: the prototype
@@ -72,6 +74,8 @@ pub(crate) struct Group<const W: usize> {
     py: [f64; W],
     hx: [f64; W],
     hy: [f64; W],
+    /// ψ, rad, unwrapped (`VehicleState::heading_rad`): only observers read it.
+    psi: [f64; W],
     // wind: the mean and one optional 1 − cos gust per lane
     wx: [f64; W],
     wy: [f64; W],
@@ -83,6 +87,8 @@ pub(crate) struct Group<const W: usize> {
     gust_dy: [f64; W],
     gust_ramp: [bool; W],
     any_gust: bool,
+    /// The gusts themselves, for the final sample (one lane at a time).
+    gusts: [Option<OneMinusCosineGust>; W],
     // still flying (not diverged)
     active: [bool; W],
     // metrics (counts as f64: exact below 2⁵³ steps)
@@ -100,6 +106,13 @@ pub(crate) struct Group<const W: usize> {
     sum_u2: [f64; W],
     sum_abs_u: [f64; W],
     saturated_steps: [f64; W],
+    // what the last step computed, for the observers (`step::<_, true>`)
+    seen_alive: [bool; W],
+    seen_d: [f64; W],
+    seen_wx: [f64; W],
+    seen_wy: [f64; W],
+    seen_u_raw: [f64; W],
+    seen_u: [f64; W],
 }
 
 // The lane loops index a dozen arrays by one `i`: the form LLVM's loop
@@ -120,6 +133,7 @@ impl<const W: usize> Group<W> {
             py: std::array::from_fn(|i| trials[i].initial.position_m.y),
             hx: std::array::from_fn(|i| heading[i].x),
             hy: std::array::from_fn(|i| heading[i].y),
+            psi: std::array::from_fn(|i| trials[i].initial.heading_rad),
             wx: std::array::from_fn(|i| trials[i].wind_mps.x),
             wy: std::array::from_fn(|i| trials[i].wind_mps.y),
             has_gust,
@@ -132,6 +146,7 @@ impl<const W: usize> Group<W> {
                 trials[i].gust.is_some_and(|g| g.shape == crate::wind::GustShape::RampHold)
             }),
             any_gust: has_gust.iter().any(|&g| g),
+            gusts: std::array::from_fn(|i| trials[i].gust),
             active: [true; W],
             steps: [0.0; W],
             peak: [0.0; W],
@@ -146,6 +161,12 @@ impl<const W: usize> Group<W> {
             sum_u2: [0.0; W],
             sum_abs_u: [0.0; W],
             saturated_steps: [0.0; W],
+            seen_alive: [false; W],
+            seen_d: [0.0; W],
+            seen_wx: [0.0; W],
+            seen_wy: [0.0; W],
+            seen_u_raw: [0.0; W],
+            seen_u: [0.0; W],
         }
     }
 
@@ -195,9 +216,12 @@ impl<const W: usize> Group<W> {
         out
     }
 
-    /// Step `k` of every lane (a diverged lane is left as it is).
+    /// Step `k` of every lane (a diverged lane is left as it is); with
+    /// `RECORD`, what each lane's observer is to see of the step goes to
+    /// `seen` (`Lane::step` in `simulate.rs` records it at once; the group
+    /// hands it over a chunk of steps at a time, [`fly`]).
     #[inline(always)]
-    fn step<L: LaneLaw>(&mut self, k: u64, s: &Setup, law: &L) {
+    fn step<L: LaneLaw, const RECORD: bool>(&mut self, k: u64, s: &Setup, law: &L, seen: &mut SeenLanes<W>) {
         let dt = s.dt_s;
         let t = k as f64 * dt;
         let gust = if self.any_gust { self.gust_speed(t) } else { [0.0; W] };
@@ -208,6 +232,11 @@ impl<const W: usize> Group<W> {
         let origin = s.line.origin_m();
         let tangent = s.line.tangent();
         let line_angle_rad = s.line.angle_rad();
+        if RECORD {
+            // The state at the start of the step.
+            (seen.px, seen.py, seen.hx, seen.hy, seen.psi) = (self.px, self.py, self.hx, self.hy, self.psi);
+            seen.gust = gust;
+        }
         for i in 0..W {
             let p = Vec2::new(self.px[i], self.py[i]);
             let c = Vec2::new(self.hx[i], self.hy[i]);
@@ -277,7 +306,66 @@ impl<const W: usize> Group<W> {
             self.py[i] = sel(p1.y, p.y);
             self.hx[i] = sel(c1.x, c.x);
             self.hy[i] = sel(c1.y, c.y);
+            let psi = self.psi[i];
+            self.psi[i] = sel(psi + h, psi);
             self.active[i] = alive;
+            if RECORD {
+                // What the step computed, in the group's own arrays (stores
+                // through `seen` here kept LLVM from vectorising the loop).
+                self.seen_alive[i] = alive;
+                self.seen_d[i] = d;
+                self.seen_wx[i] = w.x;
+                self.seen_wy[i] = w.y;
+                self.seen_u_raw[i] = u_raw;
+                self.seen_u[i] = u;
+            }
+        }
+        if RECORD {
+            (seen.alive, seen.d, seen.wx, seen.wy, seen.u_raw, seen.u) =
+                (self.seen_alive, self.seen_d, self.seen_wx, self.seen_wy, self.seen_u_raw, self.seen_u);
+        }
+    }
+
+    /// Hands each lane's observer its final state, as `Lane::record_final`
+    /// does: the state the lane stopped in, at t = (steps flown)·dt, with
+    /// the wind and the law's command there; nothing is advanced. One lane
+    /// at a time, with the scalar gust (the same bits as the lanes'
+    /// `gust_speed`, which `OneMinusCosineGust::speed_mps` is written as).
+    fn record_final<L: LaneLaw, O: Observer>(&self, s: &Setup, law: &L, observers: &mut [O; W]) {
+        let (origin, tangent, v) = (s.line.origin_m(), s.line.tangent(), s.airspeed_mps);
+        for i in 0..W {
+            if !observers[i].enabled() {
+                continue;
+            }
+            let t = self.steps[i] * s.dt_s;
+            let p = Vec2::new(self.px[i], self.py[i]);
+            let c = Vec2::new(self.hx[i], self.hy[i]);
+            let mean = Vec2::new(self.wx[i], self.wy[i]);
+            let gust = self.gusts[i].map_or(0.0, |g| g.speed_mps(t));
+            let w = match self.gusts[i] {
+                Some(g) => mean + g.direction * gust,
+                None => mean,
+            };
+            let vg = c * v + w;
+            let r = p - origin;
+            let along = tangent.dot(r);
+            let d = tangent.cross(r);
+            let input = LaneInput {
+                position_m: p,
+                closest_m: origin + tangent * along,
+                origin_m: origin,
+                line_angle_rad: s.line.angle_rad(),
+                tangent,
+                along_track_m: along,
+                cross_track_m: d,
+                ground_velocity_mps: vg,
+                heading: c,
+                airspeed_mps: v,
+            };
+            let u_raw = law.command(&input);
+            let u = u_raw.max(-s.u_max_mps2).min(s.u_max_mps2);
+            let seen = Seen { alive: true, p, c, psi: self.psi[i], d, w, vg, u_raw, u, gust };
+            observers[i].record_final(&seen.sample(t, s, tangent));
         }
     }
 
@@ -314,17 +402,161 @@ impl<const W: usize> Group<W> {
     }
 }
 
-/// Flies W trials to the end (or until every lane has diverged). Inlined
-/// into each instruction-set entry point of `dispatch.rs`, so the lane loop
-/// is compiled with that function's target features.
-#[inline(always)]
-pub(crate) fn fly<L: LaneLaw, const W: usize>(s: &Setup, law: &L, trials: &[LineTrial; W]) -> [TrialMetrics; W] {
-    let mut g = Group::new(trials);
-    for k in 0..s.steps {
-        g.step(k, s, law);
-        if !g.any_active() {
-            break;
+/// What the observers see of every lane at one step, one array per field.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SeenLanes<const W: usize> {
+    alive: [bool; W],
+    px: [f64; W],
+    py: [f64; W],
+    hx: [f64; W],
+    hy: [f64; W],
+    psi: [f64; W],
+    d: [f64; W],
+    wx: [f64; W],
+    wy: [f64; W],
+    u_raw: [f64; W],
+    u: [f64; W],
+    gust: [f64; W],
+}
+
+impl<const W: usize> SeenLanes<W> {
+    const EMPTY: Self = Self {
+        alive: [false; W],
+        px: [0.0; W],
+        py: [0.0; W],
+        hx: [0.0; W],
+        hy: [0.0; W],
+        psi: [0.0; W],
+        d: [0.0; W],
+        wx: [0.0; W],
+        wy: [0.0; W],
+        u_raw: [0.0; W],
+        u: [0.0; W],
+        gust: [0.0; W],
+    };
+
+    /// Lane i, its ground velocity recomputed as the step computed it.
+    #[inline(always)]
+    fn lane(&self, i: usize, airspeed_mps: f64) -> Seen {
+        let c = Vec2::new(self.hx[i], self.hy[i]);
+        let w = Vec2::new(self.wx[i], self.wy[i]);
+        Seen {
+            alive: self.alive[i],
+            p: Vec2::new(self.px[i], self.py[i]),
+            c,
+            psi: self.psi[i],
+            d: self.d[i],
+            w,
+            vg: c * airspeed_mps + w,
+            u_raw: self.u_raw[i],
+            u: self.u[i],
+            gust: self.gust[i],
         }
     }
+}
+
+/// Steps a group records before handing the samples over, lane by lane:
+/// each lane's monitors then work through a run of samples while their
+/// buffers are in cache, instead of sixteen lanes' monitors taking turns at
+/// every step (measured: README, Performance).
+const CHUNK: usize = 32;
+
+/// One lane's state at the start of a step and what the step computed from
+/// it: what its observer sees.
+#[derive(Debug, Clone, Copy, Default)]
+struct Seen {
+    alive: bool,
+    p: Vec2,
+    c: Vec2,
+    psi: f64,
+    d: f64,
+    w: Vec2,
+    vg: Vec2,
+    u_raw: f64,
+    u: f64,
+    /// The gust's speed (0 without one).
+    gust: f64,
+}
+
+impl Seen {
+    /// `Lane::sample` in `simulate.rs` on a line: leg 0, not on a loiter;
+    /// the gust as `gust_speed_of` gives one gust's speed, |speed|.
+    #[inline(always)]
+    fn sample(&self, t: f64, s: &Setup, tangent: Vec2) -> Sample {
+        Sample {
+            time_s: t,
+            position_m: self.p,
+            heading_rad: self.psi,
+            cross_track_m: self.d,
+            cross_track_rate_mps: tangent.cross(self.vg),
+            command_mps2: self.u,
+            wind_mps: self.w,
+            command_unclipped_mps2: self.u_raw,
+            u_max_mps2: s.u_max_mps2,
+            heading: self.c,
+            path_tangent: tangent,
+            airspeed_mps: s.airspeed_mps,
+            ground_velocity_mps: self.vg,
+            gust_mps: self.gust.abs(),
+            leg: 0,
+            on_loiter: false,
+        }
+    }
+}
+
+/// Flies W trials to the end (or until every lane has diverged), lane i
+/// observed by `observers[i]`. Inlined into each instruction-set entry
+/// point of `dispatch.rs`, so the lane loop is compiled with that
+/// function's target features.
+#[inline(always)]
+pub(crate) fn fly<L: LaneLaw, O: Observer, const W: usize>(
+    s: &Setup,
+    law: &L,
+    trials: &[LineTrial; W],
+    observers: &mut [O; W],
+) -> [TrialMetrics; W] {
+    let mut g = Group::new(trials);
+    if !observers.iter().any(|o| o.enabled()) {
+        // `NoRecord`: no sample is kept (the branch is decided at compile time).
+        let mut unused = SeenLanes::EMPTY;
+        for k in 0..s.steps {
+            g.step::<L, false>(k, s, law, &mut unused);
+            if !g.any_active() {
+                break;
+            }
+        }
+        return g.finish(s);
+    }
+    let tangent = s.line.tangent();
+    let mut seen = [SeenLanes::EMPTY; CHUNK];
+    let mut k = 0;
+    'flight: while k < s.steps {
+        let first = k;
+        let mut n = 0;
+        let mut flying = true;
+        while n < CHUNK && k < s.steps && flying {
+            g.step::<L, true>(k, s, law, &mut seen[n]);
+            n += 1;
+            k += 1;
+            flying = g.any_active();
+        }
+        // A lane that diverged stays diverged: its samples are a prefix of the chunk.
+        let mut run = [seen[0].lane(0, s.airspeed_mps).sample(0.0, s, tangent); CHUNK];
+        for (i, observer) in observers.iter_mut().enumerate() {
+            let mut m = 0;
+            for (j, step) in seen[..n].iter().enumerate() {
+                let lane = step.lane(i, s.airspeed_mps);
+                if lane.alive {
+                    run[m] = lane.sample((first + j as u64) as f64 * s.dt_s, s, tangent);
+                    m += 1;
+                }
+            }
+            observer.record_run(&run[..m]);
+        }
+        if !flying {
+            break 'flight;
+        }
+    }
+    g.record_final(s, law, observers);
     g.finish(s)
 }

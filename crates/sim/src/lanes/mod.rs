@@ -18,7 +18,8 @@
 //! (`carrot.rs`), PLOS (`plos.rs`) and the vector field (`vector_field.rs`)
 //! on a [`Line`], constant wind per trial plus an optional
 //! 1 − cos gust, the paper vehicle (no roll or airspeed dynamics), perfect
-//! navigation, no observer. The campaign runner flies every flight of that
+//! navigation; an observer per lane (`LineLanes::fly_observed`: requirement
+//! monitors) sees the scalar loop's samples. The campaign runner flies every flight of that
 //! kind here and everything else in the scalar loop (`simulate.rs`,
 //! `crosswind_campaign::lane_path`). Every lane does exactly the scalar
 //! loop's operations — the heading's unit vector is libm's, computed once
@@ -35,6 +36,8 @@ mod dispatch;
 mod group;
 mod lqr;
 mod nlgl;
+#[cfg(test)]
+mod observed_tests;
 mod plos;
 #[cfg(test)]
 mod tests;
@@ -50,6 +53,7 @@ pub use plos::PlosLanes;
 pub use vector_field::VectorFieldLanes;
 
 use crate::metrics::TrialMetrics;
+use crate::record::{NoRecord, Observer};
 use crate::simulate::{InitialState, SimConfig};
 use crate::vehicle::VehicleParams;
 use crate::wind::OneMinusCosineGust;
@@ -128,9 +132,21 @@ impl LineLanes {
     ///
     /// Panics when `law.supports_line` refuses the line (the caller checks).
     pub fn fly<L: LaneLaw, const W: usize>(&self, law: &L, trials: &[LineTrial; W]) -> [TrialMetrics; W] {
+        self.fly_observed(law, trials, &mut [NoRecord; W])
+    }
+
+    /// [`LineLanes::fly`] with lane i's samples handed to `observers[i]`
+    /// (e.g. a trial's requirement monitors): exactly the samples, final
+    /// one included, that the scalar loop hands an observer of that trial.
+    pub fn fly_observed<L: LaneLaw, O: Observer, const W: usize>(
+        &self,
+        law: &L,
+        trials: &[LineTrial; W],
+        observers: &mut [O; W],
+    ) -> [TrialMetrics; W] {
         const { assert!(W > 0, "a lane group has at least one lane") };
         assert!(law.supports_line(&self.setup.line), "the lane law does not support this line");
-        dispatch::fly_group(self.isa, &self.setup, law, trials)
+        dispatch::fly_group(self.isa, &self.setup, law, trials, observers)
     }
 }
 

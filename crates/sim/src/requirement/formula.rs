@@ -88,6 +88,41 @@ impl Expr {
         }
     }
 
+    /// [`Expr::eval`] of each sample of `run` into `out` (at most
+    /// [`Expr::RUN`] of them): one dispatch per node per run instead of a
+    /// tree walk per sample; the same operations, so the same bits.
+    pub(crate) fn eval_run(&self, run: &[SignalSample], out: &mut [f64]) {
+        assert!(out.len() <= Self::RUN && run.len() >= out.len());
+        match self {
+            Expr::Const(c) => out.fill(*c),
+            Expr::Signal(sig) => SignalSample::read_run(*sig, run, out),
+            Expr::Neg(e) => {
+                e.eval_run(run, out);
+                out.iter_mut().for_each(|o| *o = -*o);
+            }
+            Expr::Abs(e) => {
+                e.eval_run(run, out);
+                out.iter_mut().for_each(|o| *o = o.abs());
+            }
+            Expr::Binary(op, l, r) => {
+                l.eval_run(run, out);
+                let mut rhs = [0.0; Self::RUN];
+                let rhs = &mut rhs[..out.len()];
+                r.eval_run(run, rhs);
+                let pairs = out.iter_mut().zip(rhs.iter());
+                match op {
+                    Arith::Add => pairs.for_each(|(a, b)| *a += *b),
+                    Arith::Sub => pairs.for_each(|(a, b)| *a -= *b),
+                    Arith::Mul => pairs.for_each(|(a, b)| *a *= *b),
+                    Arith::Div => pairs.for_each(|(a, b)| *a /= *b),
+                }
+            }
+        }
+    }
+
+    /// The longest run [`Expr::eval_run`] takes.
+    pub(crate) const RUN: usize = 64;
+
     /// The same as [`Expr::eval`], reading sample `k` through a closure.
     pub(crate) fn eval_with(&self, get: &dyn Fn(Signal) -> f64) -> f64 {
         match self {

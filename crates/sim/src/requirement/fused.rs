@@ -116,6 +116,36 @@ impl Pred {
         }
     }
 
+    /// `eval` over a run of samples into `out`: one dispatch per run, the
+    /// loop inside each arm (the same operations, so the same bits).
+    #[inline(always)]
+    fn eval_into(&self, run: &[SignalSample], out: &mut [f64]) {
+        macro_rules! each {
+            (|$s:ident| $e:expr) => {
+                for (o, $s) in out.iter_mut().zip(run) {
+                    *o = canonical($e);
+                }
+            };
+        }
+        match self {
+            Pred::ConstMinusAbs(c, x) => each!(|s| c - read(s, *x).abs()),
+            Pred::SignalMinusAbs(y, x) => each!(|s| read(s, *y) - read(s, *x).abs()),
+            Pred::SignalMinusConst(x, c) => each!(|s| read(s, *x) - c),
+            Pred::ConstMinusSignal(c, x) => each!(|s| c - read(s, *x)),
+            Pred::General { lhs, less, rhs } => {
+                let mut r = [0.0; Expr::RUN];
+                for (run, out) in run.chunks(Expr::RUN).zip(out.chunks_mut(Expr::RUN)) {
+                    let r = &mut r[..out.len()];
+                    lhs.eval_run(run, out);
+                    rhs.eval_run(run, r);
+                    for (l, r) in out.iter_mut().zip(r.iter()) {
+                        *l = canonical(if *less { r - *l } else { *l - r });
+                    }
+                }
+            }
+        }
+    }
+
     #[inline(always)]
     fn eval(&self, s: &SignalSample) -> f64 {
         canonical(match self {
@@ -567,6 +597,20 @@ impl Chain {
         }
     }
 
+    /// [`Chain::push`] of samples `j0, j0 + 1, …`: those of `run` inside
+    /// [pred_lo, pred_hi]. The caller cuts runs at block ends.
+    #[inline(always)]
+    fn push_run(&mut self, run: &[SignalSample], j0: usize) {
+        let lo = self.pred_lo.saturating_sub(j0).min(run.len());
+        let hi = self.pred_hi.saturating_sub(j0).saturating_add(1).min(run.len());
+        if self.pred_hi < j0 || lo >= hi {
+            return;
+        }
+        let n = hi - lo;
+        self.pred.eval_into(&run[lo..hi], &mut self.block[self.filled..self.filled + n]);
+        self.filled += n;
+    }
+
     /// Runs the block's predicate values through the stages and gives the
     /// chain's outputs to `sink`.
     #[inline(always)]
@@ -751,6 +795,27 @@ impl Fused {
                     self.process();
                 }
             }
+        }
+    }
+
+    /// [`Fused::push`] of samples `j0, j0 + 1, …`, a block's part at a time.
+    pub(crate) fn push_run(&mut self, run: &[SignalSample], j0: usize) {
+        let mut start = 0;
+        while start < run.len() {
+            let j = j0 + start;
+            let end = (start + (BLOCK - j % BLOCK)).min(run.len());
+            let part = &run[start..end];
+            match &mut self.body {
+                Body::One(c) => c.push_run(part, j),
+                Body::Two { fast, slow, .. } => {
+                    fast.push_run(part, j);
+                    slow.push_run(part, j);
+                }
+            }
+            if (j0 + end).is_multiple_of(BLOCK) {
+                self.process();
+            }
+            start = end;
         }
     }
 

@@ -164,6 +164,18 @@ impl<O: Observer, F: FnMut(&Sample) -> SignalSample> Observer for Monitored<'_, 
         }
     }
 
+    fn record_run(&mut self, samples: &[Sample]) {
+        self.inner.record_run(samples);
+        for chunk in samples.chunks(RUN) {
+            // Each slot written once (no clearing first): runs are mostly full.
+            let signals: [SignalSample; RUN] =
+                std::array::from_fn(|k| chunk.get(k).map_or_else(SignalSample::default, |s| (self.convert)(s)));
+            for m in self.monitors.iter_mut() {
+                m.push_run(&signals[..chunk.len()]);
+            }
+        }
+    }
+
     fn record_final(&mut self, final_sample: &Sample) {
         self.inner.record_final(final_sample);
         let s = (self.convert)(final_sample);
@@ -173,6 +185,9 @@ impl<O: Observer, F: FnMut(&Sample) -> SignalSample> Observer for Monitored<'_, 
         }
     }
 }
+
+/// Samples converted at a time by [`Monitored::record_run`].
+const RUN: usize = 32;
 
 /// The monitors of a list of requirements for the trials of one
 /// configuration: built once (every buffer sized for the configuration's

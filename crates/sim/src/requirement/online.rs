@@ -384,6 +384,28 @@ impl Monitor {
         }
     }
 
+    /// [`Monitor::push`] of each sample of `run`, in order (the same
+    /// result): the fused form evaluates the run's predicates with one
+    /// dispatch.
+    ///
+    /// # Panics
+    /// As [`Monitor::push`].
+    #[inline]
+    pub fn push_run(&mut self, run: &[SignalSample]) {
+        assert!(!self.ended, "Monitor::push after finish (reset first)");
+        assert!(run.len() <= self.planned - self.pushed, "Monitor::push beyond the planned {} samples", self.planned);
+        let j0 = self.pushed;
+        self.pushed += run.len();
+        match &mut self.fused {
+            Some(f) => f.push_run(run, j0),
+            None => {
+                for (k, s) in run.iter().enumerate() {
+                    self.push_general(s, j0 + k);
+                }
+            }
+        }
+    }
+
     /// A trial that stopped early (diverged) after `last` was pushed: the
     /// samples it did not fly are `last` held, with t = k·dt advancing
     /// ([`super::held_sample`]), up to the planned number. So a window

@@ -93,6 +93,18 @@ macro_rules! signals {
                     $(Signal::$variant => self.$field,)*
                 }
             }
+
+            /// `signal` of each sample of `run` into `out`: the field picked
+            /// once per run, not once per sample.
+            pub fn read_run(signal: Signal, run: &[SignalSample], out: &mut [f64]) {
+                match signal {
+                    $(Signal::$variant => {
+                        for (o, s) in out.iter_mut().zip(run) {
+                            *o = s.$field;
+                        }
+                    })*
+                }
+            }
         }
 
         /// Whole recorded signals, one slice per signal, all of the same length

@@ -420,6 +420,62 @@ fn fused_form_equals_offline_to_the_bit() {
     assert!(checked > 2000, "only {checked} formulas had non-empty windows");
 }
 
+/// Pushes `s` in runs of random lengths (0 to 80: inside a block, across
+/// block ends, longer than a block) mixed with single pushes.
+fn push_in_runs(mon: &mut Monitor, s: &[SignalSample], rng: &mut SplitMix64) {
+    let mut k = 0;
+    while k < s.len() {
+        if rng.below(4) == 0 {
+            mon.push(&s[k]);
+            k += 1;
+        } else {
+            let n = (rng.below(81) as usize).min(s.len() - k);
+            mon.push_run(&s[k..k + n]);
+            k += n;
+        }
+    }
+}
+
+#[test]
+fn pushing_runs_equals_pushing_samples_to_the_bit() {
+    // The lanes hand monitors runs of samples (`Monitor::push_run`); the
+    // fused form cuts them at its block ends, the general engine pushes each.
+    let mut rng = SplitMix64(0x2B15);
+    let (mut fused, mut general) = (0, 0);
+    for trial in 0..3000 {
+        let dt = [0.1, 0.25, 0.5, 1.0][rng.below(4) as usize];
+        let spec = if trial % 2 == 0 { random_fused_formula(&mut rng, dt) } else { random_formula(&mut rng, dt, 4) };
+        let f = parse(&spec).unwrap_or_else(|e| panic!("{}", e.render(&spec)));
+        let n = if trial % 3 == 0 { 100 + rng.below(700) as usize } else { 1 + rng.below(90) as usize };
+        let s = random_signals(&mut rng, dt, n);
+        let Ok(off) = evaluate(&f, dt, s.as_slice()) else { continue };
+        let mut mon = Monitor::new(&f, dt, n + rng.below(3) as usize).unwrap();
+        push_in_runs(&mut mon, &s, &mut rng);
+        assert_eq!(mon.finish().unwrap().to_bits(), off.to_bits(), "{spec} on {n} samples at dt {dt}");
+        if mon.is_fused() {
+            fused += 1
+        } else {
+            general += 1
+        }
+        // Reused after a reset, stopped early.
+        mon.reset();
+        let m = 1 + rng.below(n as u64) as usize;
+        push_in_runs(&mut mon, &s[..m], &mut rng);
+        let off_m = evaluate(&f, dt, &s[..m]).unwrap();
+        assert_eq!(mon.finish().unwrap().to_bits(), off_m.to_bits(), "{spec}: first {m} of {n} samples");
+    }
+    assert!(fused > 1000 && general > 500, "fused {fused}, general {general}");
+}
+
+#[test]
+#[should_panic(expected = "beyond the planned")]
+fn a_run_past_the_planned_samples_panics() {
+    let f = parse("always (abs(d) <= 1)").unwrap();
+    let s = samples(0.1, &[0.0; 5], &[0.0; 5]);
+    let mut mon = Monitor::new(&f, 0.1, 4).unwrap();
+    mon.push_run(&s);
+}
+
 #[test]
 fn a_trial_that_diverges_before_a_window_opens_fails_it() {
     // 20 s at dt 0.1 (201 samples); the trial diverges at t = 3 s, before

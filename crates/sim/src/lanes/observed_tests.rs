@@ -1,0 +1,134 @@
+//! The lanes hand an observer exactly the samples the scalar loop hands it.
+
+use super::*;
+use crate::record::{Observer, Sample};
+use crate::simulate::simulate;
+use crate::wind::{ConstantWind, GustShape, SteadyWithGusts};
+use crosswind_core::guidance::{Aogl, Carrot, Nlgl};
+use crosswind_core::{GuidanceLaw, Path};
+use std::f64::consts::{FRAC_PI_4, TAU};
+
+/// Every sample as its fields' bits, the final one marked.
+#[derive(Debug, Default, Clone, PartialEq)]
+struct Recorder(Vec<(bool, Vec<u64>)>);
+
+fn sample_bits(s: &Sample) -> Vec<u64> {
+    let f = [
+        s.time_s,
+        s.position_m.x,
+        s.position_m.y,
+        s.heading_rad,
+        s.cross_track_m,
+        s.cross_track_rate_mps,
+        s.command_mps2,
+        s.wind_mps.x,
+        s.wind_mps.y,
+        s.command_unclipped_mps2,
+        s.u_max_mps2,
+        s.heading.x,
+        s.heading.y,
+        s.path_tangent.x,
+        s.path_tangent.y,
+        s.airspeed_mps,
+        s.ground_velocity_mps.x,
+        s.ground_velocity_mps.y,
+        s.gust_mps,
+    ];
+    let mut b: Vec<u64> = f.iter().map(|x| x.to_bits()).collect();
+    b.extend([s.leg as u64, s.on_loiter as u64]);
+    b
+}
+
+impl Observer for Recorder {
+    fn record(&mut self, sample: &Sample) {
+        self.0.push((false, sample_bits(sample)));
+    }
+    fn record_final(&mut self, sample: &Sample) {
+        self.0.push((true, sample_bits(sample)));
+    }
+}
+
+fn line() -> Line {
+    Line::new(Vec2::new(3.0, -2.0), FRAC_PI_4).unwrap()
+}
+
+/// 20 trials: calm, gusty (pulse and ramp-hold, some gusts still blowing at
+/// the end), and two that diverge under the 60 m limit.
+fn trials() -> Vec<LineTrial> {
+    (0..20)
+        .map(|k| {
+            let a = k as f64;
+            let gust = (k % 3 != 0).then(|| OneMinusCosineGust {
+                onset_s: 2.0 + 1.7 * a % 17.0,
+                duration_s: 1.0 + 0.3 * a,
+                amplitude_mps: 1.0 + 0.5 * a,
+                direction: Vec2::from_angle(0.9 * a),
+                shape: if k % 2 == 0 { GustShape::Pulse } else { GustShape::RampHold },
+            });
+            let (position_m, heading_rad) = match k {
+                5 => (Vec2::new(-30.0, 30.0), FRAC_PI_4 + 1.6),
+                13 => (Vec2::new(-35.0, 35.0), FRAC_PI_4 + 2.0),
+                _ => (Vec2::from_angle(3.0 * FRAC_PI_4) * (4.0 * a - 40.0), FRAC_PI_4 + 0.05 * a - 0.5),
+            };
+            LineTrial {
+                initial: InitialState { position_m, heading_rad },
+                wind_mps: ConstantWind::towards(0.6 * a, TAU * a / 20.0).wind_mps,
+                gust,
+            }
+        })
+        .collect()
+}
+
+fn scalar<L: GuidanceLaw>(cfg: &SimConfig, mut law: L, t: &LineTrial) -> (TrialMetrics, Recorder) {
+    let path = Path::Line(line());
+    let mut rec = Recorder::default();
+    let m = match t.gust {
+        None => simulate(
+            cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut law,
+            &mut ConstantWind { wind_mps: t.wind_mps },
+            t.initial,
+            &mut rec,
+        ),
+        Some(g) => simulate(
+            cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut law,
+            &mut SteadyWithGusts { mean_mps: t.wind_mps, gusts: vec![g] },
+            t.initial,
+            &mut rec,
+        ),
+    };
+    (m, rec)
+}
+
+fn check<G: GuidanceLaw + Clone, L: LaneLaw>(name: &str, scalar_law: G, lane_law: L) {
+    let cfg = SimConfig::new(0.01, 20.0, 4.0).unwrap().with_divergence_limit(60.0).unwrap();
+    let t = trials();
+    let lanes = LineLanes::new(Isa::detect(), &cfg, VehicleParams::paper(), &line()).unwrap();
+    let mut diverged = 0;
+    for chunk in t.chunks(16) {
+        let group: [LineTrial; 16] = std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]));
+        let mut recs: [Recorder; 16] = Default::default();
+        let m = lanes.fly_observed(&lane_law, &group, &mut recs);
+        for (i, trial) in chunk.iter().enumerate() {
+            let (want_m, want_rec) = scalar(&cfg, scalar_law.clone(), trial);
+            assert_eq!(m[i].bits(), want_m.bits(), "{name}: metrics of lane {i}");
+            assert_eq!(recs[i].0.len(), want_rec.0.len(), "{name}: samples of lane {i}");
+            assert_eq!(recs[i], want_rec, "{name}: lane {i}");
+            assert!(want_rec.0.last().is_some_and(|s| s.0), "{name}: the final sample comes last");
+            diverged += (want_m.status == crate::metrics::TrialStatus::Diverged) as usize;
+        }
+    }
+    assert_eq!(diverged, 2, "{name}: the set holds diverging trials");
+}
+
+#[test]
+fn observers_see_the_scalar_loops_samples_bit_for_bit() {
+    check("aogl", Aogl::default(), AoglLanes::new(&Aogl::default()));
+    check("nlgl", Nlgl::default(), NlglLanes::new(&Nlgl::default()));
+    check("carrot", Carrot::default(), CarrotLanes::new(&Carrot::default()));
+}
