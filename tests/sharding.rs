@@ -363,6 +363,14 @@ amplitude_mps = { dist = "uniform", min = 0.0, max = 6.0 }
 onset_s = { dist = "uniform", min = 0.5, max = 5.0 }
 duration_s = { dist = "uniform", min = 0.5, max = 3.0 }
 direction_deg = { dist = "circle" }
+
+[[requirement]]
+name = "hold"
+spec = "always[2, end] (abs(d) <= band)"
+
+[[requirement]]
+name = "recover"
+spec = "always (gust > 0.5 -> eventually[0, 2] always[0, 1] (abs(d) <= band))"
 "#;
     let file = write_campaign(tmp.path(), &text);
     let lanes = tmp.path().join("lanes");
@@ -377,7 +385,7 @@ direction_deg = { dist = "circle" }
             .output()
             .unwrap();
         assert!(o.status.success(), "{name}: {}", stderr(&o));
-        for f in ["trials.parquet", "summary.parquet"] {
+        for f in ["trials.parquet", "summary.parquet", "requirements.parquet"] {
             assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{name}: {f}");
         }
     }
