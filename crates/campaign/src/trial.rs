@@ -181,6 +181,7 @@ pub fn run_input_group(campaign: &Campaign, inputs: [TrialInputs; LANES]) -> Res
                 let mut observers =
                     [m0.observer(NoRecord), m1.observer(NoRecord), m2.observer(NoRecord), m3.observer(NoRecord)];
                 let m = fly_group(campaign, k, &mut winds, &mut navs, &initial, &mut observers);
+                drop(observers);
                 (m, std::array::from_fn(|i| margins(&mut monitors[i])))
             }
         };

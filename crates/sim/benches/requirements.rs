@@ -67,8 +67,9 @@ fn bench_step_with(b: divan::Bencher, specs: &[&str]) {
         }
         let mut wind = ConstantWind::towards(7.5, 2.0);
         let mut law = divan::black_box(Aogl::default());
-        let mut obs = Monitored { monitors: &mut monitors, inner: NoRecord, convert, dt_s: DT };
+        let mut obs = Monitored::new(&mut monitors, NoRecord, convert, DT);
         let peak = simulate(&cfg, VehicleParams::paper(), &path, &mut law, &mut wind, init, &mut obs).peak_abs_error_m;
+        drop(obs);
         peak + monitors.iter_mut().map(|m| m.finish().unwrap_or(0.0)).sum::<f64>()
     });
 }

@@ -145,39 +145,81 @@ pub fn hold_to_end(samples: &mut Vec<SignalSample>, planned: usize, dt_s: f64) {
 /// instead of looking at an empty window.
 /// `convert` is usually [`Conversion::convert`]; [`TrialMonitors::observer`]
 /// builds the whole thing.
+///
+/// The converted samples are handed to the monitors [`RUN`] at a time
+/// ([`Monitor::push_run`]: one dispatch per run, the same margins as one
+/// push per sample); the final sample, or dropping the observer, hands over
+/// what is pending.
 pub struct Monitored<'m, O, F> {
-    pub monitors: &'m mut [Monitor],
-    pub inner: O,
-    pub convert: F,
+    monitors: &'m mut [Monitor],
+    inner: O,
+    convert: F,
     /// The step, for the held samples of a trial that stopped early
     /// ([`Monitor::hold_to_end`]).
-    pub dt_s: f64,
+    dt_s: f64,
+    pending: [SignalSample; RUN],
+    filled: usize,
+}
+
+impl<'m, O: Observer, F: FnMut(&Sample) -> SignalSample> Monitored<'m, O, F> {
+    pub fn new(monitors: &'m mut [Monitor], inner: O, convert: F, dt_s: f64) -> Self {
+        Self { monitors, inner, convert, dt_s, pending: [SignalSample::default(); RUN], filled: 0 }
+    }
+
+    /// The observer the samples are passed on to.
+    pub fn inner(&self) -> &O {
+        &self.inner
+    }
+
+    #[inline]
+    fn flush(&mut self) {
+        if self.filled > 0 {
+            for m in self.monitors.iter_mut() {
+                m.push_run(&self.pending[..self.filled]);
+            }
+            self.filled = 0;
+        }
+    }
+}
+
+impl<O, F> Drop for Monitored<'_, O, F> {
+    fn drop(&mut self) {
+        // A loop always ends with `record_final`, which hands everything
+        // over; this keeps a caller that stops early from losing samples.
+        if self.filled > 0 {
+            for m in self.monitors.iter_mut() {
+                m.push_run(&self.pending[..self.filled]);
+            }
+        }
+    }
 }
 
 impl<O: Observer, F: FnMut(&Sample) -> SignalSample> Observer for Monitored<'_, O, F> {
     #[inline]
     fn record(&mut self, sample: &Sample) {
         self.inner.record(sample);
-        let s = (self.convert)(sample);
-        for m in self.monitors.iter_mut() {
-            m.push(&s);
+        self.pending[self.filled] = (self.convert)(sample);
+        self.filled += 1;
+        if self.filled == RUN {
+            self.flush();
         }
     }
 
     fn record_run(&mut self, samples: &[Sample]) {
         self.inner.record_run(samples);
+        self.flush();
         for chunk in samples.chunks(RUN) {
-            // Each slot written once (no clearing first): runs are mostly full.
-            let signals: [SignalSample; RUN] =
-                std::array::from_fn(|k| chunk.get(k).map_or_else(SignalSample::default, |s| (self.convert)(s)));
-            for m in self.monitors.iter_mut() {
-                m.push_run(&signals[..chunk.len()]);
+            for (out, s) in self.pending.iter_mut().zip(chunk) {
+                *out = (self.convert)(s);
             }
+            self.filled = chunk.len();
+            self.flush();
         }
     }
 
     fn record_final(&mut self, final_sample: &Sample) {
         self.inner.record_final(final_sample);
+        self.flush();
         let s = (self.convert)(final_sample);
         for m in self.monitors.iter_mut() {
             m.push(&s);
@@ -186,8 +228,8 @@ impl<O: Observer, F: FnMut(&Sample) -> SignalSample> Observer for Monitored<'_, 
     }
 }
 
-/// Samples converted at a time by [`Monitored::record_run`].
-const RUN: usize = 32;
+/// Samples handed to the monitors at a time by [`Monitored`].
+pub const RUN: usize = 32;
 
 /// The monitors of a list of requirements for the trials of one
 /// configuration: built once (every buffer sized for the configuration's
@@ -228,12 +270,7 @@ impl TrialMonitors {
         inner: O,
     ) -> Monitored<'_, O, impl FnMut(&Sample) -> SignalSample + use<O>> {
         let conversion = self.conversion;
-        Monitored {
-            monitors: &mut self.monitors,
-            inner,
-            convert: move |s: &Sample| conversion.convert(s),
-            dt_s: self.dt_s,
-        }
+        Monitored::new(&mut self.monitors, inner, move |s: &Sample| conversion.convert(s), self.dt_s)
     }
 
     /// ρ(φ, 0) of each requirement, in the order given, over the samples
