@@ -4,7 +4,7 @@
 //! A law's flights in a campaign go to the lanes when all of this holds;
 //! everything else flies in the scalar lock-step loop (`trial::run_trial_group`):
 //! - the law has a lane form (AOGL, NLGL, LQR, carrot, PLOS, the vector
-//!   field) that takes the campaign's line (`LaneLaw::supports_line`: the
+//!   field, NPFG) that takes the campaign's line (`LaneLaw::supports_line`: the
 //!   vector field's only below |angle| = 2¹⁹ rad);
 //! - the course is a line (not an orbit, not a mission);
 //! - the campaign names no requirement (the lanes feed no monitors; the
@@ -27,7 +27,8 @@ use crate::spec::Campaign;
 use crate::trial::{LANES, TrialResult, band_margin, fly, fly_group, run_input_group, run_inputs};
 use crosswind_core::Path;
 use crosswind_sim::lanes::{
-    AoglLanes, CarrotLanes, Isa, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
+    AoglLanes, CarrotLanes, Isa, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, NpfgLanes, PlosLanes,
+    VectorFieldLanes,
 };
 use crosswind_sim::wind::MeanWind;
 use crosswind_sim::{InitialState, NoRecord, TrialMetrics};
@@ -49,6 +50,7 @@ enum LaneForm {
     Carrot(CarrotLanes),
     Plos(PlosLanes),
     VectorField(VectorFieldLanes),
+    Npfg(NpfgLanes),
 }
 
 /// `$body` with `$l` bound to the lane law inside `$form`, whichever it is
@@ -62,6 +64,7 @@ macro_rules! with_lane_law {
             LaneForm::Carrot($l) => $body,
             LaneForm::Plos($l) => $body,
             LaneForm::VectorField($l) => $body,
+            LaneForm::Npfg($l) => $body,
         }
     };
 }
@@ -106,6 +109,7 @@ impl LanePlan {
                 LawInstance::Carrot(c) => Some(LaneForm::Carrot(CarrotLanes::new(c))),
                 LawInstance::Plos(p) => Some(LaneForm::Plos(PlosLanes::new(p))),
                 LawInstance::VectorField(v) => Some(LaneForm::VectorField(VectorFieldLanes::new(v))),
+                LawInstance::Npfg(n) => Some(LaneForm::Npfg(NpfgLanes::new(n))),
                 _ => None,
             })
             .map(|form| form.filter(|f| f.supports_line(line)))
@@ -310,11 +314,11 @@ mod tests {
 
     #[test]
     fn laws_without_a_lane_form_fly_beside_them_in_the_scalar_loop() {
-        // all-laws-line: AOGL, NLGL, LQR, carrot, PLOS and the vector field in
-        // the lanes, the three others (L1 twice, with two presets, and NPFG) scalar.
+        // all-laws-line: AOGL, NLGL, LQR, carrot, PLOS, the vector field and
+        // NPFG in the lanes, the two others (L1 twice, with two presets) scalar.
         let c = load("all-laws-line.toml", without_requirements);
-        let plan = LanePlan::for_campaign(&c).expect("six of its laws have lane forms");
-        assert_eq!((plan.lane_laws(), c.laws.len()), (6, 9));
+        let plan = LanePlan::for_campaign(&c).expect("seven of its laws have lane forms");
+        assert_eq!((plan.lane_laws(), c.laws.len()), (7, 9));
         for (first, count) in [(0, 16), (3, 7)] {
             let block = run_trial_block(&c, Some(&plan), first, count).unwrap();
             for (i, r) in block.iter().enumerate() {
@@ -327,14 +331,14 @@ mod tests {
     fn lines_at_the_largest_campaign_angles_fly_every_lane_law_in_the_lanes() {
         // A campaign's line angle is within ±10⁵° (1745 rad), far inside the
         // vector field lane form's 2¹⁹ rad (`LaneLaw::supports_line`), so the
-        // six lane laws take every campaign line; at ±10⁵° its wrap reduces
+        // seven lane laws take every campaign line; at ±10⁵° its wrap reduces
         // by some 280 turns, still the scalar bits.
         for angle in ["1e5", "-99999.5"] {
             let c = load("all-laws-line.toml", |t| {
                 without_requirements(t).replace("angle_deg = 45.0", &format!("angle_deg = {angle}"))
             });
             let plan = LanePlan::for_campaign(&c).unwrap();
-            assert_eq!(plan.lane_laws(), 6);
+            assert_eq!(plan.lane_laws(), 7);
             let block = run_trial_block(&c, Some(&plan), 10, 16).unwrap();
             for (i, r) in block.iter().enumerate() {
                 assert_eq!(*r, run_trial(&c, 10 + i as u64).unwrap(), "{angle}°: trial {}", 10 + i);

@@ -61,6 +61,26 @@ fn sin_cos_is_sin_and_cos() {
 }
 
 #[test]
+fn sin_cos_bounded_is_sin_cos_up_to_the_fast_limit() {
+    let limit = vmath::TRIG_FAST_LIMIT;
+    let xs = inputs(limit, 16, 10_000, 5).into_iter().chain(edge_cases()).chain([
+        limit,
+        -limit,
+        f64::from_bits(limit.to_bits() - 1),
+        std::f64::consts::FRAC_PI_2,
+        f64::NAN,
+    ]);
+    let mut checked = 0;
+    for x in xs.filter(|x| x.abs() <= limit || x.is_nan()) {
+        let (a, b) = (vmath::sin_cos_bounded(x), vmath::sin_cos(x));
+        let same = |p: f64, q: f64| p.to_bits() == q.to_bits() || p.is_nan() && q.is_nan();
+        assert!(same(a.0, b.0) && same(a.1, b.1), "x = {x:e}: {a:?} vs {b:?}");
+        checked += 1;
+    }
+    assert!(checked > 10_000, "{checked}");
+}
+
+#[test]
 fn tan_within_pinned_ulp() {
     check("tan", 2_097_152.0, 2, vmath::tan, libm::tan, &SPECIAL);
 }

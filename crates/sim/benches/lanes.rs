@@ -7,10 +7,10 @@
 //! line, wind U[0, 0.5v] towards any direction, up to 50 m off the line
 //! with up to ±60° of heading error; divan's items are trial-steps.
 
-use crosswind_core::guidance::{Aogl, Carrot, Lqr, Nlgl, Plos, VectorField};
+use crosswind_core::guidance::{Aogl, Carrot, Lqr, Nlgl, Npfg, Plos, VectorField};
 use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
 use crosswind_sim::lanes::{
-    AoglLanes, CarrotLanes, Isa, LaneLaw, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
+    AoglLanes, CarrotLanes, Isa, LaneLaw, LineTrial, LqrLanes, NlglLanes, NpfgLanes, PlosLanes, VectorFieldLanes,
     simulate_line_trials,
 };
 use crosswind_sim::{ConstantWind, InitialState, SimConfig, TrialMetrics, VehicleParams, simulate_lanes};
@@ -155,4 +155,15 @@ law_benches!(
     [8, 16],
     Plos::default(),
     PlosLanes::new
+);
+// NPFG at PX4's defaults (vmath sin_cos and hypot in the lane loop, every
+// branch of the wind triangle selected).
+law_benches!(
+    npfg_today_lanes4,
+    npfg_soa_baseline,
+    npfg_soa_avx2,
+    npfg_soa_avx512,
+    [8, 16],
+    Npfg::default(),
+    NpfgLanes::new
 );

@@ -16,11 +16,17 @@
 //! every formula keeps its coordinate form and its signed outputs become
 //! left-positive (README.md). Only compass labels change: a PX4 bearing β
 //! is ψ = π/2 − β here.
+//!
+//! The per-step sines and cosines (the feasibility ramp, the look-ahead
+//! angle) and `hypot` are [`crate::vmath`]'s, on every path: the lane form
+//! on a line (`crosswind_sim::lanes`) calls the same kernels, so a trial is
+//! the same bits in both loops (docs/modelling-choices.md M27).
 
 use super::{GuidanceInput, GuidanceLaw, LegContext, finite_command};
 use crate::error::InvalidParameter;
 use crate::path::Path;
 use crate::vec2::Vec2;
+use crate::vmath;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -52,7 +58,7 @@ pub const EPSILON: f64 = 1.0e-6;
 /// `navigateLoiter`: closer than this to the centre the radial direction is replaced, m.
 const CENTRE_RADIUS_M: f64 = 0.1;
 /// PX4's floor on the nominal and maximum airspeed (`setAirspeedNom`, `setAirspeedMax`), m/s.
-const MIN_AIRSPEED_SETTING_MPS: f64 = 0.1;
+pub const MIN_AIRSPEED_SETTING_MPS: f64 = 0.1;
 
 /// Which heading the feedback term steers towards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -239,7 +245,7 @@ impl Default for Npfg {
 /// Bearing feasibility F(c, l, V, W) ∈ [0, 1] (step B; `bearingFeasibility`).
 pub fn bearing_feasibility(wind_cross_bearing: f64, wind_dot_bearing: f64, airspeed: f64, wind_speed: f64) -> f64 {
     let c = if wind_dot_bearing < 0.0 { wind_speed } else { wind_cross_bearing.abs() };
-    let s = (FRAC_PI_2 * ((airspeed - c) / AIRSPEED_BUFFER_MPS).clamp(0.0, 1.0)).sin();
+    let s = vmath::sin(FRAC_PI_2 * ((airspeed - c) / AIRSPEED_BUFFER_MPS).clamp(0.0, 1.0));
     s * s
 }
 
@@ -293,7 +299,7 @@ pub fn heading_for_bearing(wind: Vec2, bearing: Vec2, airspeed: f64) -> Vec2 {
 /// √((g − l)² + c²): the airspeed for ground speed g along the bearing.
 #[inline]
 fn required_airspeed(wind_cross_bearing: f64, wind_dot_bearing: f64, ground_speed: f64) -> f64 {
-    (ground_speed - wind_dot_bearing).hypot(wind_cross_bearing)
+    vmath::hypot(ground_speed - wind_dot_bearing, wind_cross_bearing)
 }
 
 #[inline]
@@ -312,7 +318,7 @@ fn look_ahead_angle(normalized_track_error: f64) -> f64 {
 
 #[inline]
 fn track_proximity(look_ahead_angle: f64) -> f64 {
-    let s = look_ahead_angle.sin();
+    let s = vmath::sin(look_ahead_angle);
     s * s
 }
 
@@ -525,7 +531,8 @@ impl Npfg {
         let mut nte = (d.abs() / e_b).clamp(0.0, 1.0);
         let mut theta = look_ahead_angle(nte);
         let towards_track = tangent.perp() * if d < 0.0 { 1.0 } else { -1.0 };
-        let mut bearing = towards_track * theta.cos() + tangent * theta.sin();
+        let (sin_theta, cos_theta) = vmath::sin_cos(theta);
+        let mut bearing = towards_track * cos_theta + tangent * sin_theta;
         // PX4 `navigateWaypoints` on a mission line leg A → B: before A
         // ((B − A)·(p − A) < 0), fly straight at A while the bearing to A is
         // more along the track than the line's bearing (`evaluate` with

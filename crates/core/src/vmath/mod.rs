@@ -2,7 +2,8 @@
 //!
 //! The functions: sin, cos, sin_cos, tan, exp, exp_m1, atan, atan2,
 //! asin, acos and hypot; and [`wrap_pi_bounded`], `vec2::wrap_pi` without
-//! `%` (exact, for the arguments the lane laws produce). Each comes twice: over `[f64; W]` (`sin_lanes::<W>` …), written
+//! `%` (exact, for the arguments the lane laws produce), and
+//! [`sin_cos_bounded`], `sin_cos` without its huge-argument call. Each comes twice: over `[f64; W]` (`sin_lanes::<W>` …), written
 //! as a loop over the lanes whose body is straight-line arithmetic, bit
 //! operations and selects, so that LLVM's vectoriser turns it into SIMD
 //! (SSE2 on the default x86-64 target; AVX2/AVX-512 where the caller is
@@ -221,6 +222,18 @@ scalar! {
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let (s, c) = sin_cos_lanes([x]);
     (s[0], c[0])
+}
+
+/// (sin x, cos x) without the huge-argument path: [`sin_cos`] bit for bit
+/// for |x| ≤ [`TRIG_FAST_LIMIT`] and for NaN, but straight-line code with
+/// no call, so that a lane loop calling it once per lane vectorises (the
+/// scalar forms' libm branch is a call, which blocks LLVM's vectoriser).
+/// Beyond the limit (and for ±∞) the result is not libm's: only for
+/// arguments bounded by construction (NPFG's look-ahead and feasibility
+/// angles lie in [0, π/2]; `crosswind_sim::lanes`).
+#[inline(always)]
+pub fn sin_cos_bounded(x: f64) -> (f64, f64) {
+    trig::sin_cos(x)
 }
 
 /// hypot(x, y): the width-1 lane of [`hypot_lanes`].

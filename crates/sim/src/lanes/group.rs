@@ -31,6 +31,9 @@ pub struct LaneInput {
     /// Signed cross-track error, positive left, m.
     pub cross_track_m: f64,
     pub ground_velocity_mps: Vec2,
+    /// The wind the law reads as its estimate (`GuidanceInput::wind_estimate_mps`):
+    /// the truth, mean plus gust (the lanes model no estimate error).
+    pub wind_mps: Vec2,
     /// Unit vector of the air-relative heading.
     pub heading: Vec2,
     pub airspeed_mps: f64,
@@ -231,6 +234,7 @@ impl<const W: usize> Group<W> {
                 along_track_m: along,
                 cross_track_m: d,
                 ground_velocity_mps: vg,
+                wind_mps: w,
                 heading: c,
                 airspeed_mps: v,
             };

@@ -15,8 +15,8 @@
 //! LLVM (its speed is the scalar loop's); it is the fallback only.
 //!
 //! Scope: AOGL (`aogl.rs`), NLGL (`nlgl.rs`), LQR (`lqr.rs`), carrot
-//! (`carrot.rs`), PLOS (`plos.rs`) and the vector field (`vector_field.rs`)
-//! on a [`Line`], constant wind per trial plus an optional
+//! (`carrot.rs`), PLOS (`plos.rs`), the vector field (`vector_field.rs`)
+//! and NPFG (`npfg.rs`) on a [`Line`], constant wind per trial plus an optional
 //! 1 − cos gust, the paper vehicle (no roll or airspeed dynamics), perfect
 //! navigation, no observer. The campaign runner flies every flight of that
 //! kind here and everything else in the scalar loop (`simulate.rs`,
@@ -24,7 +24,9 @@
 //! loop's operations — the heading's unit vector is libm's, computed once
 //! per trial, the gust's cosine is `vmath::cos` in both, and so are the
 //! angle laws' arctangents (`vmath::atan`, `vmath::atan2`; their `wrap_pi`
-//! is `vmath::wrap_pi_bounded` here, the same bits) — so a trial's
+//! is `vmath::wrap_pi_bounded` here, the same bits) and NPFG's sines and
+//! `hypot` (`vmath::sin_cos_bounded` here, the same bits on its bounded
+//! arguments) — so a trial's
 //! metrics are the same bits here (alone, W = 1, or in any lane of any
 //! group, on any instruction set) and in [`crate::simulate()`] (tested).
 
@@ -35,6 +37,7 @@ mod dispatch;
 mod group;
 mod lqr;
 mod nlgl;
+mod npfg;
 mod plos;
 #[cfg(test)]
 mod tests;
@@ -46,6 +49,7 @@ pub use dispatch::Isa;
 pub use group::{LaneInput, LaneLaw};
 pub use lqr::LqrLanes;
 pub use nlgl::NlglLanes;
+pub use npfg::NpfgLanes;
 pub use plos::PlosLanes;
 pub use vector_field::VectorFieldLanes;
 

@@ -4,7 +4,10 @@ use crate::record::NoRecord;
 use crate::simulate::simulate;
 use crate::vehicle::RollDynamics;
 use crate::wind::{ConstantWind, GustShape, SteadyWithGusts};
-use crosswind_core::guidance::{Aogl, Carrot, Lqr, Nlgl, Plos, PlosGains, Q11Form, SpeedReference, VectorField};
+use crosswind_core::guidance::{
+    Aogl, Carrot, HeadingReference, Lqr, Nlgl, Npfg, NpfgParams, Plos, PlosGains, Q11Form, RegulationReference,
+    SpeedReference, VectorField,
+};
 use crosswind_core::{GuidanceInput, GuidanceLaw, Path, PathGeometry};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
@@ -28,10 +31,15 @@ fn line() -> Line {
 /// up to 50 m off the line with a heading error of up to ±60°; every
 /// `gust_every`-th trial (0: none) also meets a 1 − cos gust.
 fn trials(n: usize, seed: u64, gust_every: usize) -> Vec<LineTrial> {
+    trials_in_wind(n, seed, gust_every, 12.5)
+}
+
+/// [`trials`] with the wind speed U[0, `max_wind_mps`].
+fn trials_in_wind(n: usize, seed: u64, gust_every: usize, max_wind_mps: f64) -> Vec<LineTrial> {
     let mut u = Uniform(seed);
     (0..n)
         .map(|k| {
-            let speed = 12.5 * u.next();
+            let speed = max_wind_mps * u.next();
             let dir = TAU * u.next();
             let offset = 100.0 * u.next() - 50.0;
             let heading = FRAC_PI_4 + (u.next() - 0.5) * 2.0 * 60f64.to_radians();
@@ -302,6 +310,7 @@ fn both_inputs(line: &Line, p: Vec2, vg: Vec2, heading: Vec2, airspeed: f64) -> 
         along_track_m: f.along_track_m,
         cross_track_m: f.cross_track_m,
         ground_velocity_mps: vg,
+        wind_mps: Vec2::ZERO,
         heading,
         airspeed_mps: airspeed,
     };
@@ -316,7 +325,7 @@ fn scalar_command<G: GuidanceLaw + Clone>(law: &G, path: &Path, x: &LaneInput) -
         ground_velocity_mps: x.ground_velocity_mps,
         heading: x.heading,
         airspeed_mps: x.airspeed_mps,
-        wind_estimate_mps: Vec2::ZERO,
+        wind_estimate_mps: x.wind_mps,
         time_s: 0.0,
         dt_s: 0.01,
         leg: None,
@@ -416,4 +425,113 @@ fn the_vector_field_lanes_refuse_a_line_at_a_huge_angle() {
     // The other lane laws take any line.
     assert!(CarrotLanes::new(&Carrot::default()).supports_line(&far));
     assert!(PlosLanes::new(&Plos::default()).supports_line(&far));
+}
+
+/// NPFG at PX4's defaults and with every option that changes a branch of
+/// the lane form: the literal heading reference, given airspeeds, the
+/// literal regulation sign, no period bounds (τ_φ = 0, or the lower bound
+/// off), a damping below ½ (the curved lower bound's test), demands and
+/// regulation off.
+fn npfg_laws() -> Vec<Npfg> {
+    let with = |f: &dyn Fn(&mut NpfgParams)| {
+        let mut p = NpfgParams::default();
+        f(&mut p);
+        Npfg::new(p).unwrap()
+    };
+    vec![
+        Npfg::default(),
+        with(&|p| p.heading_reference = HeadingReference::AirspeedReference),
+        with(&|p| {
+            p.heading_reference = HeadingReference::AirspeedReference;
+            p.nominal_airspeed_mps = Some(22.0);
+            p.max_airspeed_mps = Some(26.0);
+            p.regulation_reference = RegulationReference::Px4Literal;
+            p.min_ground_speed_mps = 8.0;
+        }),
+        with(&|p| {
+            p.heading_reference = HeadingReference::AirspeedReference;
+            p.enable_min_ground_speed = false;
+            p.enable_track_keeping = false;
+        }),
+        with(&|p| {
+            p.heading_reference = HeadingReference::AirspeedReference;
+            p.enable_min_ground_speed = false;
+            p.enable_track_keeping = false;
+            p.regulation_reference = RegulationReference::Px4Literal;
+        }),
+        with(&|p| {
+            p.heading_reference = HeadingReference::AirspeedReference;
+            p.enable_wind_excess_regulation = false;
+            p.nominal_airspeed_mps = Some(30.0);
+        }),
+        with(&|p| p.roll_time_constant_s = 0.0),
+        with(&|p| {
+            p.enable_period_lower_bound = false;
+            p.period_s = 6.0;
+        }),
+        with(&|p| {
+            p.damping = 0.4;
+            p.roll_time_constant_s = 2.0;
+            p.period_safety_factor = 2.5;
+            p.enable_track_keeping = false;
+        }),
+    ]
+}
+
+#[test]
+fn npfg_is_the_scalar_loops_bits_over_a_thousand_trials_calm_and_gusty() {
+    let laws = npfg_laws();
+    for (k, t) in [trials(1000, 31, 0), trials(1000, 32, 1)].iter().enumerate() {
+        let name = format!("npfg ({})", ["calm", "gusty"][k]);
+        all_widths_equal_scalar(&name, &laws[0], &NpfgLanes::new(&laws[0]), t);
+    }
+    // Winds up to 1.3 V_a (excess wind: the run-away mitigation and the
+    // regulation branches) for every parameter set, with divergences.
+    let strong = trials_in_wind(200, 33, 2, 32.5);
+    let cfg = config().with_divergence_limit(200.0).unwrap();
+    for (i, law) in laws.iter().enumerate() {
+        let got = lanes::<_, 16>(Isa::detect(), &cfg, &NpfgLanes::new(law), &strong);
+        assert_eq!(bits(&got), scalar_bits(&cfg, law, &strong), "npfg law {i} in strong wind");
+        let (cfg, t) = mixed();
+        let got = lanes::<_, 8>(Isa::detect(), &cfg, &NpfgLanes::new(law), &t);
+        assert_eq!(bits(&got), scalar_bits(&cfg, law, &t), "npfg law {i} (mixed)");
+    }
+    // The strong-wind set is not vacuous: some trials diverge, some hold the line.
+    let m = lanes::<_, 16>(Isa::detect(), &cfg, &NpfgLanes::new(&laws[0]), &strong);
+    assert!(m.iter().any(|m| m.status == TrialStatus::Diverged));
+    assert!(m.iter().filter(|m| m.status == TrialStatus::Ok).count() > 50);
+}
+
+#[test]
+fn npfg_lane_commands_are_the_scalar_commands_on_awkward_inputs() {
+    let laws = npfg_laws();
+    let lanes: Vec<NpfgLanes> = laws.iter().map(NpfgLanes::new).collect();
+    // Still air, light, at and above the airspeed (25 m/s), along and
+    // against the line, a subnormal and a huge wind.
+    let winds = |t: Vec2| {
+        [
+            Vec2::ZERO,
+            Vec2::new(3.0, -4.0),
+            Vec2::new(-20.0, 5.0),
+            t * -25.0,
+            t * -26.0,
+            t * 24.0,
+            t.perp() * 30.0,
+            Vec2::new(-40.0, 10.0),
+            Vec2::new(1e-310, 0.0),
+            Vec2::new(1e300, -1e300),
+        ]
+    };
+    let mut checked = 0;
+    for (line, x, path) in awkward_inputs() {
+        for wind in winds(line.tangent()) {
+            let x = LaneInput { wind_mps: wind, ..x };
+            for (law, lane) in laws.iter().zip(&lanes) {
+                let (a, b) = (lane.command(&x), scalar_command(law, &path, &x));
+                assert_eq!(a.to_bits(), b.to_bits(), "{law:?} on {line:?} at {x:?}: {a:e} vs {b:e}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 500_000, "{checked}");
 }
