@@ -199,6 +199,8 @@ struct AirChoice {
 impl NpfgLanes {
     /// `Npfg::reference_air_velocity`'s branches as an [`AirChoice`].
     #[inline(always)]
+    // `!(l <= 0.0)` on purpose: the exact negation of the scalar branch's condition, NaN included.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn reference_choice(&self, c: f64, l: f64, w: f64, g_ref: f64, nominal: f64, maximum: f64) -> AirChoice {
         let first = (g_ref > l) & self.demand & self.regulate;
         let required = vmath::hypot(g_ref - l, c);
@@ -221,8 +223,6 @@ impl NpfgLanes {
 
 impl LaneLaw for NpfgLanes {
     #[inline(always)]
-    // `!(l <= 0.0)` on purpose: the exact negation of the scalar branch's condition, NaN included.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn command(&self, x: &LaneInput) -> f64 {
         // A: speeds.
         let wind = x.wind_mps;
