@@ -15,8 +15,8 @@
 //! LLVM (its speed is the scalar loop's); it is the fallback only.
 //!
 //! Scope: AOGL (`aogl.rs`), NLGL (`nlgl.rs`), LQR (`lqr.rs`), carrot
-//! (`carrot.rs`), PLOS (`plos.rs`) and the vector field (`vector_field.rs`)
-//! on a [`Line`], constant wind per trial plus an optional
+//! (`carrot.rs`), PLOS (`plos.rs`), the vector field (`vector_field.rs`)
+//! and NPFG (`npfg.rs`) on a [`Line`], constant wind per trial plus an optional
 //! 1 − cos gust, the paper vehicle (no roll or airspeed dynamics), perfect
 //! navigation; an observer per lane (`LineLanes::fly_observed`: requirement
 //! monitors) sees the scalar loop's samples. The campaign runner flies every flight of that
@@ -25,7 +25,9 @@
 //! loop's operations — the heading's unit vector is libm's, computed once
 //! per trial, the gust's cosine is `vmath::cos` in both, and so are the
 //! angle laws' arctangents (`vmath::atan`, `vmath::atan2`; their `wrap_pi`
-//! is `vmath::wrap_pi_bounded` here, the same bits) — so a trial's
+//! is `vmath::wrap_pi_bounded` here, the same bits) and NPFG's sines and
+//! `hypot` (`vmath::sin_cos_bounded` here, the same bits on its bounded
+//! arguments) — so a trial's
 //! metrics are the same bits here (alone, W = 1, or in any lane of any
 //! group, on any instruction set) and in [`crate::simulate()`] (tested).
 
@@ -36,6 +38,7 @@ mod dispatch;
 mod group;
 mod lqr;
 mod nlgl;
+mod npfg;
 #[cfg(test)]
 mod observed_tests;
 mod plos;
@@ -49,6 +52,7 @@ pub use dispatch::Isa;
 pub use group::{LaneInput, LaneLaw};
 pub use lqr::LqrLanes;
 pub use nlgl::NlglLanes;
+pub use npfg::NpfgLanes;
 pub use plos::PlosLanes;
 pub use vector_field::VectorFieldLanes;
 
