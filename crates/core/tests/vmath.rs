@@ -47,6 +47,19 @@ fn sin_within_pinned_ulp() {
 }
 
 #[test]
+fn sin_bounded_is_sin_up_to_the_fast_limit() {
+    for x in inputs(vmath::TRIG_FAST_LIMIT, 16, 10_000, 5).into_iter().chain(edge_cases()) {
+        if x.abs() <= vmath::TRIG_FAST_LIMIT || x.is_nan() {
+            let (got, want) = (vmath::sin_bounded(x), vmath::sin(x));
+            assert!(got.to_bits() == want.to_bits() || got.is_nan() && want.is_nan(), "{x:e}: {got:e} vs {want:e}");
+        }
+    }
+    for x in [vmath::TRIG_FAST_LIMIT, -vmath::TRIG_FAST_LIMIT, std::f64::consts::FRAC_PI_2, -0.0, 0.0] {
+        assert_eq!(vmath::sin_bounded(x).to_bits(), vmath::sin(x).to_bits(), "{x:e}");
+    }
+}
+
+#[test]
 fn cos_within_pinned_ulp() {
     check("cos", 2_097_152.0, 1, vmath::cos, libm::cos, &SPECIAL);
 }

@@ -16,11 +16,16 @@
 //! (N, E) → (E, N) swap is a mirror, every dot product, cross product and
 //! atan2 keeps its coordinate form, and the sources' circle flag (+1 =
 //! clockwise) becomes s = +1 counter-clockwise (README.md, sign conventions).
+//!
+//! The arctangents, arcsine and sines are `crosswind_core::vmath`'s (≤ 1 ulp
+//! from libm; docs/modelling-choices.md M27), on every path, so that the
+//! line law's lane form (`crosswind_sim::lanes::L1Lanes`) gives these bits.
 
 use super::{GuidanceInput, GuidanceLaw, LegContext, finite_command};
 use crate::error::InvalidParameter;
 use crate::path::{Orbit, Path};
 use crate::vec2::Vec2;
+use crate::vmath;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -47,21 +52,21 @@ const PX4_PASSED_B_RAD: f64 = 100.0 * PI / 180.0;
 /// ArduPilot: more than 3 s of ground speed past B along the segment.
 const ARDUPILOT_PASSED_B_S: f64 = 3.0;
 /// Both autopilots floor the ground speed at 0.1 m/s on lines (PX4 also on circles).
-const MIN_GROUND_SPEED_MPS: f64 = 0.1;
+pub const MIN_GROUND_SPEED_MPS: f64 = 0.1;
 /// ArduPilot floors the ground speed at 1 m/s in `update_loiter`.
 const ARDUPILOT_LOITER_MIN_GROUND_SPEED_MPS: f64 = 1.0;
 /// Both floor the L1 distance at 0.1 m in sin η1 = … / max(L1, 0.1).
-const MIN_L1_DISTANCE_M: f64 = 0.1;
+pub const MIN_L1_DISTANCE_M: f64 = 0.1;
 /// ArduPilot's cross-track integrator: active while |η1| < 5°, |I| ≤ 0.1 rad,
 /// dt capped at 0.1 s, reset after an update gap > 1 s.
-const XTRACK_I_ACTIVE_RAD: f64 = 5.0 * PI / 180.0;
-const XTRACK_I_MAX_RAD: f64 = 0.1;
-const XTRACK_I_DT_MAX_S: f64 = 0.1;
-const XTRACK_I_GAP_S: f64 = 1.0;
+pub const XTRACK_I_ACTIVE_RAD: f64 = 5.0 * PI / 180.0;
+pub const XTRACK_I_MAX_RAD: f64 = 0.1;
+pub const XTRACK_I_DT_MAX_S: f64 = 0.1;
+pub const XTRACK_I_GAP_S: f64 = 1.0;
 /// PX4 `navigate_loiter`: "hard coded max tangential velocity in the opposite direction", m/s.
 const PX4_OPPOSITE_TANGENT_SPEED_MPS: f64 = 2.0;
 /// PX4 `get_nav_speed_2d`: below this ground speed the air velocity is used, m/s.
-const PX4_NAV_SPEED_MIN_GROUND_SPEED_MPS: f64 = 3.0;
+pub const PX4_NAV_SPEED_MIN_GROUND_SPEED_MPS: f64 = 3.0;
 /// Closer than this to the loiter centre the radial direction is undefined:
 /// ArduPilot uses 0.1 m; PX4 normalises down to FLT_EPSILON.
 const ARDUPILOT_CENTRE_RADIUS_M: f64 = 0.1;
@@ -256,6 +261,14 @@ impl L1 {
     pub fn capture_sin_max(&self) -> f64 {
         self.capture_sin_max
     }
+    /// Whether PX4's `get_nav_speed_2d` fallback is on.
+    pub fn air_velocity_fallback(&self) -> bool {
+        self.air_velocity_fallback
+    }
+    /// Whether ArduPilot's moving-forwards fallback is on.
+    pub fn moving_forwards_fallback(&self) -> bool {
+        self.moving_forwards_fallback
+    }
     /// Current value of the cross-track integrator I, rad.
     pub fn xtrack_integrator_rad(&self) -> f64 {
         self.xtrack_i_rad
@@ -298,7 +311,7 @@ impl L1 {
         let passed_b = match self.preset {
             L1Preset::Px4 => (input.position_m - b)
                 .try_normalize()
-                .is_some_and(|b_to_p| b_to_p.cross(t).atan2(b_to_p.dot(t)).abs() < PX4_PASSED_B_RAD),
+                .is_some_and(|b_to_p| vmath::atan2(b_to_p.cross(t), b_to_p.dot(t)).abs() < PX4_PASSED_B_RAD),
             L1Preset::Ardupilot => along > (b - a).norm() + ARDUPILOT_PASSED_B_S * ground_speed,
         };
         let target = if behind_a {
@@ -311,9 +324,9 @@ impl L1 {
         match target.and_then(|w| (input.position_m - w).try_normalize()) {
             Some(away) => {
                 let to_point = -away;
-                let eta = v.cross(to_point).atan2(v.dot(to_point)).clamp(-FRAC_PI_2, FRAC_PI_2);
+                let eta = vmath::atan2(v.cross(to_point), v.dot(to_point)).clamp(-FRAC_PI_2, FRAC_PI_2);
                 self.circle_mode = false;
-                self.gain_per_s() * ground_speed * eta.sin()
+                self.gain_per_s() * ground_speed * vmath::sin(eta)
             }
             None => self.line_command(input, velocity),
         }
@@ -324,10 +337,10 @@ impl L1 {
         let (v, ground_speed) = self.line_velocity(input, velocity);
         let l1 = self.l1_distance_m(ground_speed);
         let t = input.frame.tangent;
-        let eta2 = v.cross(t).atan2(v.dot(t));
+        let eta2 = vmath::atan2(v.cross(t), v.dot(t));
         let sin_eta1 =
             (-input.frame.cross_track_m / l1.max(MIN_L1_DISTANCE_M)).clamp(-self.capture_sin_max, self.capture_sin_max);
-        let mut eta1 = sin_eta1.asin();
+        let mut eta1 = vmath::asin(sin_eta1);
         if self.xtrack_i_gain > 0.0 {
             let mut dt = if input.dt_s.is_finite() { input.dt_s.max(0.0) } else { 0.0 };
             if dt > XTRACK_I_GAP_S {
@@ -342,7 +355,7 @@ impl L1 {
         }
         let eta = (eta1 + eta2).clamp(-FRAC_PI_2, FRAC_PI_2);
         self.circle_mode = false;
-        self.gain_per_s() * ground_speed * eta.sin()
+        self.gain_per_s() * ground_speed * vmath::sin(eta)
     }
 
     /// Loiter mode: PD + centripetal with capture.
@@ -368,8 +381,8 @@ impl L1 {
         // Capture: fly at the centre.
         let xtrack_vel_centre = u_hat.cross(v);
         let ltrack_vel_centre = -v.dot(u_hat);
-        let eta = xtrack_vel_centre.atan2(ltrack_vel_centre).clamp(-FRAC_PI_2, FRAC_PI_2);
-        let u_capture = self.gain_per_s() * ground_speed * eta.sin();
+        let eta = vmath::atan2(xtrack_vel_centre, ltrack_vel_centre).clamp(-FRAC_PI_2, FRAC_PI_2);
+        let u_capture = self.gain_per_s() * ground_speed * vmath::sin(eta);
         // Circle: PD on the radial error plus centripetal.
         let omega = TAU / self.period_s;
         let error = dist - radius;

@@ -223,6 +223,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     (s[0], c[0])
 }
 
+/// sin x for |x| ≤ [`TRIG_FAST_LIMIT`]: [`sin`]'s bits there (NaN → NaN),
+/// without its huge-argument branch. A lane loop that calls a scalar
+/// function per lane must stay branch-free to vectorise, and `sin`'s
+/// fallback is a call in a branch; a caller whose argument is bounded
+/// (L1's η ∈ [−π/2, π/2]: `crosswind_sim::lanes`) calls this instead.
+/// Beyond the limit (±∞ included) the value is not sin's.
+#[inline(always)]
+pub fn sin_bounded(x: f64) -> f64 {
+    trig::sin_cos(x).0
+}
+
 /// hypot(x, y): the width-1 lane of [`hypot_lanes`].
 #[inline(always)]
 pub fn hypot(x: f64, y: f64) -> f64 {
