@@ -7,10 +7,10 @@
 //! line, wind U[0, 0.5v] towards any direction, up to 50 m off the line
 //! with up to ±60° of heading error; divan's items are trial-steps.
 
-use crosswind_core::guidance::{Aogl, Carrot, Lqr, Nlgl, Plos, VectorField};
+use crosswind_core::guidance::{Aogl, Carrot, L1, L1Preset, Lqr, Nlgl, Plos, VectorField};
 use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
 use crosswind_sim::lanes::{
-    AoglLanes, CarrotLanes, Isa, LaneLaw, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
+    AoglLanes, CarrotLanes, Isa, L1Lanes, LaneLaw, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
     simulate_line_trials,
 };
 use crosswind_sim::{ConstantWind, InitialState, SimConfig, TrialMetrics, VehicleParams, simulate_lanes};
@@ -155,4 +155,24 @@ law_benches!(
     [8, 16],
     Plos::default(),
     PlosLanes::new
+);
+// L1 (vmath atan2, asin and sin), both presets: ArduPilot carries its
+// cross-track integrator per lane (`LaneLaw::State`).
+law_benches!(
+    l1_px4_today_lanes4,
+    l1_px4_soa_baseline,
+    l1_px4_soa_avx2,
+    l1_px4_soa_avx512,
+    [8, 16],
+    L1::from_preset(L1Preset::Px4),
+    L1Lanes::new
+);
+law_benches!(
+    l1_ardupilot_today_lanes4,
+    l1_ardupilot_soa_baseline,
+    l1_ardupilot_soa_avx2,
+    l1_ardupilot_soa_avx512,
+    [8, 16],
+    L1::from_preset(L1Preset::Ardupilot),
+    L1Lanes::new
 );

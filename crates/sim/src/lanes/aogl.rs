@@ -47,8 +47,10 @@ impl AoglLanes {
 }
 
 impl LaneLaw for AoglLanes {
+    type State = ();
+
     #[inline(always)]
-    fn command(&self, input: &LaneInput) -> f64 {
+    fn command(&self, _: &mut (), input: &LaneInput) -> f64 {
         // ḋ = n̂·v_g (eq. 36), as `PathFrame::cross_track_rate`.
         let d_dot = input.tangent.cross(input.ground_velocity_mps);
         self.command_for(input.cross_track_m, d_dot)

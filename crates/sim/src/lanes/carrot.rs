@@ -32,8 +32,10 @@ impl CarrotLanes {
 }
 
 impl LaneLaw for CarrotLanes {
+    type State = ();
+
     #[inline(always)]
-    fn command(&self, x: &LaneInput) -> f64 {
+    fn command(&self, _: &mut (), x: &LaneInput) -> f64 {
         let (v, angle) = speed_and_direction(self.air, x);
         let error = vmath::wrap_pi_bounded(direction_to_point_ahead(x, self.delta_m) - angle);
         finite_command(v * self.kappa_per_s * error)

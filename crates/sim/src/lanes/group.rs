@@ -36,13 +36,22 @@ pub struct LaneInput {
     /// Unit vector of the air-relative heading.
     pub heading: Vec2,
     pub airspeed_mps: f64,
+    /// The step, s (`GuidanceInput::dt_s`: L1's integrator reads it).
+    pub dt_s: f64,
 }
 
 /// A guidance law written for the lanes: the unclipped command of one lane,
 /// straight-line code (every branch computed and selected) so that the lane
 /// loop stays vectorisable, and the same bits as the scalar law.
 pub trait LaneLaw: Copy {
-    fn command(&self, input: &LaneInput) -> f64;
+    /// What the law carries from one step to the next in each lane (L1's
+    /// cross-track integrator; `()` for the memoryless laws). It starts at
+    /// `Default` (the scalar law's `reset`), and the group keeps a lane's
+    /// new state only while the lane flies: once it has diverged the scalar
+    /// loop no longer calls the law, so its state must not matter.
+    type State: Copy + Default;
+
+    fn command(&self, state: &mut Self::State, input: &LaneInput) -> f64;
 
     /// Whether the lane form gives the scalar law's bits on `line` (the
     /// vector field's wrap is exact only up to a bound that the line's angle
@@ -68,7 +77,7 @@ pub(crate) struct Setup {
 
 /// State and running metrics of W trials, one array per quantity.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Group<const W: usize> {
+pub(crate) struct Group<S: Copy, const W: usize> {
     // vehicle
     px: [f64; W],
     py: [f64; W],
@@ -91,6 +100,8 @@ pub(crate) struct Group<const W: usize> {
     gusts: [Option<OneMinusCosineGust>; W],
     // still flying (not diverged)
     active: [bool; W],
+    // the law's state per lane (`LaneLaw::State`)
+    law_state: [S; W],
     // metrics (counts as f64: exact below 2⁵³ steps)
     steps: [f64; W],
     peak: [f64; W],
@@ -118,7 +129,7 @@ pub(crate) struct Group<const W: usize> {
 // The lane loops index a dozen arrays by one `i`: the form LLVM's loop
 // vectoriser sees as one loop over the lanes.
 #[allow(clippy::needless_range_loop)]
-impl<const W: usize> Group<W> {
+impl<S: Copy + Default, const W: usize> Group<S, W> {
     #[inline(always)]
     pub fn new(trials: &[LineTrial; W]) -> Self {
         // The heading's unit vector as `Vehicle::new` makes it (libm, once
@@ -148,6 +159,7 @@ impl<const W: usize> Group<W> {
             any_gust: has_gust.iter().any(|&g| g),
             gusts: std::array::from_fn(|i| trials[i].gust),
             active: [true; W],
+            law_state: [S::default(); W],
             steps: [0.0; W],
             peak: [0.0; W],
             sum_d2: [0.0; W],
@@ -221,7 +233,7 @@ impl<const W: usize> Group<W> {
     /// `seen` (`Lane::step` in `simulate.rs` records it at once; the group
     /// hands it over a chunk of steps at a time, [`fly`]).
     #[inline(always)]
-    fn step<L: LaneLaw, const RECORD: bool>(&mut self, k: u64, s: &Setup, law: &L, seen: &mut SeenLanes<W>) {
+    fn step<L: LaneLaw<State = S>, const RECORD: bool>(&mut self, k: u64, s: &Setup, law: &L, seen: &mut SeenLanes<W>) {
         let dt = s.dt_s;
         let t = k as f64 * dt;
         let gust = if self.any_gust { self.gust_speed(t) } else { [0.0; W] };
@@ -262,8 +274,11 @@ impl<const W: usize> Group<W> {
                 ground_velocity_mps: vg,
                 heading: c,
                 airspeed_mps: v,
+                dt_s: dt,
             };
-            let u_raw = law.command(&input);
+            let mut state = self.law_state[i];
+            let u_raw = law.command(&mut state, &input);
+            self.law_state[i] = if alive { state } else { self.law_state[i] };
             let u = u_raw.max(-umax).min(umax);
             let saturated = u_raw.abs() > umax;
 
@@ -331,7 +346,7 @@ impl<const W: usize> Group<W> {
     /// the wind and the law's command there; nothing is advanced. One lane
     /// at a time, with the scalar gust (the same bits as the lanes'
     /// `gust_speed`, which `OneMinusCosineGust::speed_mps` is written as).
-    fn record_final<L: LaneLaw, O: Observer>(&self, s: &Setup, law: &L, observers: &mut [O; W]) {
+    fn record_final<L: LaneLaw<State = S>, O: Observer>(&self, s: &Setup, law: &L, observers: &mut [O; W]) {
         let (origin, tangent, v) = (s.line.origin_m(), s.line.tangent(), s.airspeed_mps);
         for i in 0..W {
             if !observers[i].enabled() {
@@ -361,8 +376,12 @@ impl<const W: usize> Group<W> {
                 ground_velocity_mps: vg,
                 heading: c,
                 airspeed_mps: v,
+                dt_s: s.dt_s,
             };
-            let u_raw = law.command(&input);
+            // The lane's state as the last step left it; the copy is dropped
+            // (the scalar loop's extra call changes no result either).
+            let mut state = self.law_state[i];
+            let u_raw = law.command(&mut state, &input);
             let u = u_raw.max(-s.u_max_mps2).min(s.u_max_mps2);
             let seen = Seen { alive: true, p, c, psi: self.psi[i], d, w, vg, u_raw, u, gust };
             observers[i].record_final(&seen.sample(t, s, tangent));
@@ -515,7 +534,7 @@ pub(crate) fn fly<L: LaneLaw, O: Observer, const W: usize>(
     trials: &[LineTrial; W],
     observers: &mut [O; W],
 ) -> [TrialMetrics; W] {
-    let mut g = Group::new(trials);
+    let mut g = Group::<L::State, W>::new(trials);
     if !observers.iter().any(|o| o.enabled()) {
         // `NoRecord`: no sample is kept (the branch is decided at compile time).
         let mut unused = SeenLanes::EMPTY;

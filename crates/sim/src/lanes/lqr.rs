@@ -20,8 +20,10 @@ impl LqrLanes {
 }
 
 impl LaneLaw for LqrLanes {
+    type State = ();
+
     #[inline(always)]
-    fn command(&self, input: &LaneInput) -> f64 {
+    fn command(&self, _: &mut (), input: &LaneInput) -> f64 {
         // ḋ = n̂·v_g, as `PathFrame::cross_track_rate`.
         let d_dot = input.tangent.cross(input.ground_velocity_mps);
         finite_command(-(finite_command(self.k_d * input.cross_track_m) + finite_command(self.k_v * d_dot)))

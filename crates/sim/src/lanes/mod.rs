@@ -15,8 +15,9 @@
 //! LLVM (its speed is the scalar loop's); it is the fallback only.
 //!
 //! Scope: AOGL (`aogl.rs`), NLGL (`nlgl.rs`), LQR (`lqr.rs`), carrot
-//! (`carrot.rs`), PLOS (`plos.rs`) and the vector field (`vector_field.rs`)
-//! on a [`Line`], constant wind per trial plus an optional
+//! (`carrot.rs`), PLOS (`plos.rs`), the vector field (`vector_field.rs`) and
+//! L1, both presets (`l1.rs`: ArduPilot's cross-track integrator is the
+//! lane's [`LaneLaw::State`], kept only while the lane flies) on a [`Line`], constant wind per trial plus an optional
 //! 1 − cos gust, the paper vehicle (no roll or airspeed dynamics), perfect
 //! navigation; an observer per lane (`LineLanes::fly_observed`: requirement
 //! monitors) sees the scalar loop's samples. The campaign runner flies every flight of that
@@ -24,7 +25,8 @@
 //! `crosswind_campaign::lane_path`). Every lane does exactly the scalar
 //! loop's operations — the heading's unit vector is libm's, computed once
 //! per trial, the gust's cosine is `vmath::cos` in both, and so are the
-//! angle laws' arctangents (`vmath::atan`, `vmath::atan2`; their `wrap_pi`
+//! angle laws' arctangents (`vmath::atan`, `vmath::atan2`, and L1's
+//! `vmath::asin` and sine; their `wrap_pi`
 //! is `vmath::wrap_pi_bounded` here, the same bits) — so a trial's
 //! metrics are the same bits here (alone, W = 1, or in any lane of any
 //! group, on any instruction set) and in [`crate::simulate()`] (tested).
@@ -34,6 +36,7 @@ mod aogl;
 mod carrot;
 mod dispatch;
 mod group;
+mod l1;
 mod lqr;
 mod nlgl;
 #[cfg(test)]
@@ -47,6 +50,7 @@ pub use aogl::AoglLanes;
 pub use carrot::CarrotLanes;
 pub use dispatch::Isa;
 pub use group::{LaneInput, LaneLaw};
+pub use l1::L1Lanes;
 pub use lqr::LqrLanes;
 pub use nlgl::NlglLanes;
 pub use plos::PlosLanes;

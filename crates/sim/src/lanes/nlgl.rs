@@ -22,8 +22,10 @@ impl NlglLanes {
 }
 
 impl LaneLaw for NlglLanes {
+    type State = ();
+
     #[inline(always)]
-    fn command(&self, x: &LaneInput) -> f64 {
+    fn command(&self, _: &mut (), x: &LaneInput) -> f64 {
         let velocity = if self.air { x.heading * x.airspeed_mps } else { x.ground_velocity_mps };
         // `Line::forward_intersection_from`: q = closest + t̂·√(L1² − d²)
         // when 0 ≤ L1² − d² < ∞.

@@ -33,8 +33,10 @@ impl PlosLanes {
 }
 
 impl LaneLaw for PlosLanes {
+    type State = ();
+
     #[inline(always)]
-    fn command(&self, x: &LaneInput) -> f64 {
+    fn command(&self, _: &mut (), x: &LaneInput) -> f64 {
         let (v, angle) = speed_and_direction(self.air, x);
         let pursuit = self.k1_per_s * vmath::wrap_pi_bounded(direction_to_point_ahead(x, self.pursuit_m) - angle);
         let turn = pursuit - finite_command(self.k2_per_m_s * x.cross_track_m);

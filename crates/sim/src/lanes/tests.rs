@@ -4,7 +4,9 @@ use crate::record::NoRecord;
 use crate::simulate::simulate;
 use crate::vehicle::RollDynamics;
 use crate::wind::{ConstantWind, GustShape, SteadyWithGusts};
-use crosswind_core::guidance::{Aogl, Carrot, Lqr, Nlgl, Plos, PlosGains, Q11Form, SpeedReference, VectorField};
+use crosswind_core::guidance::{
+    Aogl, Carrot, L1, L1Preset, Lqr, Nlgl, Plos, PlosGains, Q11Form, SpeedReference, VectorField,
+};
 use crosswind_core::{GuidanceInput, GuidanceLaw, Path, PathGeometry};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
@@ -304,6 +306,7 @@ fn both_inputs(line: &Line, p: Vec2, vg: Vec2, heading: Vec2, airspeed: f64) -> 
         ground_velocity_mps: vg,
         heading,
         airspeed_mps: airspeed,
+        dt_s: 0.01,
     };
     (lane, Path::Line(*line))
 }
@@ -391,15 +394,15 @@ fn angle_law_lane_commands_are_the_scalar_commands_on_awkward_inputs() {
         for law in &vf {
             let lanes = VectorFieldLanes::new(law);
             if lanes.supports_line(line) {
-                check("vector_field", lanes.command(x), scalar_command(law, path, x));
+                check("vector_field", lanes.command(&mut (), x), scalar_command(law, path, x));
                 checked += 1;
             }
         }
         for law in &carrot {
-            check("carrot", CarrotLanes::new(law).command(x), scalar_command(law, path, x));
+            check("carrot", CarrotLanes::new(law).command(&mut (), x), scalar_command(law, path, x));
         }
         for law in &plos {
-            check("plos", PlosLanes::new(law).command(x), scalar_command(law, path, x));
+            check("plos", PlosLanes::new(law).command(&mut (), x), scalar_command(law, path, x));
         }
     }
     assert!(checked > 1000, "{checked}");
@@ -416,4 +419,57 @@ fn the_vector_field_lanes_refuse_a_line_at_a_huge_angle() {
     // The other lane laws take any line.
     assert!(CarrotLanes::new(&Carrot::default()).supports_line(&far));
     assert!(PlosLanes::new(&Plos::default()).supports_line(&far));
+}
+
+/// L1's presets with the optional fallbacks and other gains (the integrator
+/// on PX4, a stronger one on ArduPilot, ArduPilot without it).
+fn l1_variants() -> Vec<L1> {
+    vec![
+        L1::from_preset(L1Preset::Px4).with_air_velocity_fallback(true),
+        L1::from_preset(L1Preset::Ardupilot).with_moving_forwards_fallback(true),
+        L1::from_preset(L1Preset::Ardupilot).with_air_velocity_fallback(true).with_moving_forwards_fallback(true),
+        L1::new(L1Preset::Ardupilot, Some(9.0), Some(0.6)).unwrap().with_xtrack_i_gain(0.1).unwrap(),
+        L1::new(L1Preset::Px4, Some(30.0), Some(1.2)).unwrap().with_xtrack_i_gain(0.05).unwrap(),
+        L1::from_preset(L1Preset::Ardupilot).with_xtrack_i_gain(0.0).unwrap(),
+    ]
+}
+
+#[test]
+fn l1_is_the_scalar_loops_bits_over_a_thousand_trials_calm_and_gusty() {
+    let calm = trials(1000, 27, 0);
+    let gusty = trials(1000, 28, 1);
+    for (k, t) in [calm, gusty].iter().enumerate() {
+        for preset in [L1Preset::Px4, L1Preset::Ardupilot] {
+            let law = L1::from_preset(preset);
+            let name = format!("l1 {preset:?} ({})", ["calm", "gusty"][k]);
+            all_widths_equal_scalar(&name, &law, &L1Lanes::new(&law), t);
+        }
+    }
+    // The variants on the shorter set with divergences, at W = 1, 8 and 16.
+    let (cfg, t) = mixed();
+    for law in l1_variants() {
+        let want = scalar_bits(&cfg, &law, &t);
+        let lane = L1Lanes::new(&law);
+        assert_eq!(bits(&lanes::<_, 1>(Isa::detect(), &cfg, &lane, &t)), want, "{law:?} W = 1");
+        assert_eq!(bits(&lanes::<_, 8>(Isa::detect(), &cfg, &lane, &t)), want, "{law:?} W = 8");
+        assert_eq!(bits(&lanes::<_, 16>(Isa::Baseline, &cfg, &lane, &t)), want, "{law:?} W = 16");
+    }
+}
+
+#[test]
+fn l1_lanes_carry_the_integrator_and_ignore_it_once_diverged() {
+    // The integrator changes ArduPilot's flights (the state is not vacuous).
+    let cfg = config();
+    let t = trials(64, 31, 2);
+    let on = lanes::<_, 16>(Isa::detect(), &cfg, &L1Lanes::new(&L1::from_preset(L1Preset::Ardupilot)), &t);
+    let off_law = L1::from_preset(L1Preset::Ardupilot).with_xtrack_i_gain(0.0).unwrap();
+    let off = lanes::<_, 16>(Isa::detect(), &cfg, &L1Lanes::new(&off_law), &t);
+    assert!(on.iter().zip(&off).filter(|(a, b)| a.bits() != b.bits()).count() > 50);
+    // Trials that diverge early share groups with ones that fly to the end.
+    let (cfg, t) = mixed();
+    let law = L1::from_preset(L1Preset::Ardupilot);
+    let got = lanes::<_, 8>(Isa::detect(), &cfg, &L1Lanes::new(&law), &t);
+    assert!(got.iter().any(|m| m.status == TrialStatus::Diverged));
+    assert!(got.iter().filter(|m| m.status == TrialStatus::Ok).count() > 10);
+    assert_eq!(bits(&got), scalar_bits(&cfg, &law, &t));
 }

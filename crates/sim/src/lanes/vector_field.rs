@@ -39,8 +39,10 @@ impl VectorFieldLanes {
 }
 
 impl LaneLaw for VectorFieldLanes {
+    type State = ();
+
     #[inline(always)]
-    fn command(&self, x: &LaneInput) -> f64 {
+    fn command(&self, _: &mut (), x: &LaneInput) -> f64 {
         // V_g and the course χ (the heading's direction at zero ground speed).
         let (n, chi) = speed_and_direction(false, x);
         let chi_c = x.line_angle_rad - self.chi_scale * vmath::atan(self.k_path_per_m * x.cross_track_m);
