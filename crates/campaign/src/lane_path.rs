@@ -4,7 +4,7 @@
 //! A law's flights in a campaign go to the lanes when all of this holds;
 //! everything else flies in the scalar lock-step loop (`trial::run_trial_group`):
 //! - the law has a lane form (AOGL, NLGL, LQR, carrot, PLOS, the vector
-//!   field) that takes the campaign's line (`LaneLaw::supports_line`: the
+//!   field, L1 with either preset) that takes the campaign's line (`LaneLaw::supports_line`: the
 //!   vector field's only below |angle| = 2¹⁹ rad);
 //! - the course is a line (not an orbit, not a mission);
 //! - with requirements or without: a lane hands its trial's monitors the
@@ -32,7 +32,8 @@ use crate::trial::{
 };
 use crosswind_core::Path;
 use crosswind_sim::lanes::{
-    AoglLanes, CarrotLanes, Isa, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
+    AoglLanes, CarrotLanes, Isa, L1Lanes, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, PlosLanes,
+    VectorFieldLanes,
 };
 use crosswind_sim::requirement::TrialMonitors;
 use crosswind_sim::wind::MeanWind;
@@ -55,6 +56,7 @@ enum LaneForm {
     Carrot(CarrotLanes),
     Plos(PlosLanes),
     VectorField(VectorFieldLanes),
+    L1(L1Lanes),
 }
 
 /// `$body` with `$l` bound to the lane law inside `$form`, whichever it is
@@ -68,6 +70,7 @@ macro_rules! with_lane_law {
             LaneForm::Carrot($l) => $body,
             LaneForm::Plos($l) => $body,
             LaneForm::VectorField($l) => $body,
+            LaneForm::L1($l) => $body,
         }
     };
 }
@@ -125,6 +128,7 @@ impl LanePlan {
                 LawInstance::Carrot(c) => Some(LaneForm::Carrot(CarrotLanes::new(c))),
                 LawInstance::Plos(p) => Some(LaneForm::Plos(PlosLanes::new(p))),
                 LawInstance::VectorField(v) => Some(LaneForm::VectorField(VectorFieldLanes::new(v))),
+                LawInstance::L1(l) => Some(LaneForm::L1(L1Lanes::new(l))),
                 _ => None,
             })
             .map(|form| form.filter(|f| f.supports_line(line)))
@@ -354,11 +358,11 @@ mod tests {
 
     #[test]
     fn laws_without_a_lane_form_fly_beside_them_in_the_scalar_loop() {
-        // all-laws-line: AOGL, NLGL, LQR, carrot, PLOS and the vector field in
-        // the lanes, the three others (L1 twice, with two presets, and NPFG) scalar.
+        // all-laws-line: AOGL, NLGL, LQR, carrot, PLOS, the vector field and
+        // L1 twice (both presets) in the lanes, NPFG scalar.
         let c = load("all-laws-line.toml", without_requirements);
-        let plan = LanePlan::for_campaign(&c).expect("six of its laws have lane forms");
-        assert_eq!((plan.lane_laws(), c.laws.len()), (6, 9));
+        let plan = LanePlan::for_campaign(&c).expect("eight of its laws have lane forms");
+        assert_eq!((plan.lane_laws(), c.laws.len()), (8, 9));
         for (first, count) in [(0, 16), (3, 7)] {
             let block = run_trial_block(&c, Some(&plan), first, count).unwrap();
             for (i, r) in block.iter().enumerate() {
@@ -371,14 +375,14 @@ mod tests {
     fn lines_at_the_largest_campaign_angles_fly_every_lane_law_in_the_lanes() {
         // A campaign's line angle is within ±10⁵° (1745 rad), far inside the
         // vector field lane form's 2¹⁹ rad (`LaneLaw::supports_line`), so the
-        // six lane laws take every campaign line; at ±10⁵° its wrap reduces
+        // eight lane laws take every campaign line; at ±10⁵° its wrap reduces
         // by some 280 turns, still the scalar bits.
         for angle in ["1e5", "-99999.5"] {
             let c = load("all-laws-line.toml", |t| {
                 without_requirements(t).replace("angle_deg = 45.0", &format!("angle_deg = {angle}"))
             });
             let plan = LanePlan::for_campaign(&c).unwrap();
-            assert_eq!(plan.lane_laws(), 6);
+            assert_eq!(plan.lane_laws(), 8);
             let block = run_trial_block(&c, Some(&plan), 10, 16).unwrap();
             for (i, r) in block.iter().enumerate() {
                 assert_eq!(*r, run_trial(&c, 10 + i as u64).unwrap(), "{angle}°: trial {}", 10 + i);
@@ -391,7 +395,7 @@ mod tests {
         // The shipped files, requirements and all: hold, recover (reads the
         // gust signal), saturation (reads u before clipping); all-laws-line
         // with its scalar laws monitored beside the lanes.
-        for (name, lane_laws) in [("high-wind-line.toml", 2), ("all-laws-line.toml", 6)] {
+        for (name, lane_laws) in [("high-wind-line.toml", 2), ("all-laws-line.toml", 8)] {
             let c = load(name, |t| t);
             assert!(!c.implicit_band_only(), "{name} names requirements");
             let plan = LanePlan::for_campaign(&c).expect("requirements do not keep a campaign off the lanes");

@@ -17,17 +17,18 @@
 //! Scope: AOGL (`aogl.rs`), NLGL (`nlgl.rs`), LQR (`lqr.rs`), carrot
 //! (`carrot.rs`), PLOS (`plos.rs`), the vector field (`vector_field.rs`) and
 //! L1, both presets (`l1.rs`: ArduPilot's cross-track integrator is the
-//! lane's [`LaneLaw::State`], kept only while the lane flies) on a [`Line`], constant wind per trial plus an optional
-//! 1 − cos gust, the paper vehicle (no roll or airspeed dynamics), perfect
-//! navigation; an observer per lane (`LineLanes::fly_observed`: requirement
-//! monitors) sees the scalar loop's samples. The campaign runner flies every flight of that
+//! lane's [`LaneLaw::State`], kept only while the lane flies) on a
+//! [`Line`], constant wind per trial plus an optional 1 − cos gust, the
+//! paper vehicle (no roll or airspeed dynamics), perfect navigation; an
+//! observer per lane (`LineLanes::fly_observed`: requirement monitors) sees
+//! the scalar loop's samples. The campaign runner flies every flight of that
 //! kind here and everything else in the scalar loop (`simulate.rs`,
 //! `crosswind_campaign::lane_path`). Every lane does exactly the scalar
 //! loop's operations — the heading's unit vector is libm's, computed once
 //! per trial, the gust's cosine is `vmath::cos` in both, and so are the
-//! angle laws' arctangents (`vmath::atan`, `vmath::atan2`, and L1's
-//! `vmath::asin` and sine; their `wrap_pi`
-//! is `vmath::wrap_pi_bounded` here, the same bits) — so a trial's
+//! angle laws' arctangents (`vmath::atan`, `vmath::atan2`; their `wrap_pi`
+//! is `vmath::wrap_pi_bounded` here, the same bits) and L1's arcsine and
+//! sine (`vmath::asin`, `vmath::sin`, here `vmath::sin_bounded`) — so a trial's
 //! metrics are the same bits here (alone, W = 1, or in any lane of any
 //! group, on any instruction set) and in [`crate::simulate()`] (tested).
 
