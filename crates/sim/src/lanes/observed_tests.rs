@@ -4,7 +4,7 @@ use super::*;
 use crate::record::{Observer, Sample};
 use crate::simulate::simulate;
 use crate::wind::{ConstantWind, GustShape, SteadyWithGusts};
-use crosswind_core::guidance::{Aogl, Carrot, Nlgl};
+use crosswind_core::guidance::{Aogl, Carrot, L1, L1Preset, Nlgl};
 use crosswind_core::{GuidanceLaw, Path};
 use std::f64::consts::{FRAC_PI_4, TAU};
 
@@ -131,4 +131,10 @@ fn observers_see_the_scalar_loops_samples_bit_for_bit() {
     check("aogl", Aogl::default(), AoglLanes::new(&Aogl::default()));
     check("nlgl", Nlgl::default(), NlglLanes::new(&Nlgl::default()));
     check("carrot", Carrot::default(), CarrotLanes::new(&Carrot::default()));
+    // A law with per-lane state: the final sample's command reads the
+    // integrator the last step left.
+    for preset in [L1Preset::Px4, L1Preset::Ardupilot] {
+        let law = L1::from_preset(preset);
+        check(&format!("l1 {preset:?}"), law, L1Lanes::new(&law));
+    }
 }
