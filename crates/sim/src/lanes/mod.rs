@@ -15,9 +15,11 @@
 //! LLVM (its speed is the scalar loop's); it is the fallback only.
 //!
 //! Scope: AOGL (`aogl.rs`), NLGL (`nlgl.rs`), LQR (`lqr.rs`), carrot
-//! (`carrot.rs`), PLOS (`plos.rs`), the vector field (`vector_field.rs`)
-//! and NPFG (`npfg.rs`) on a [`Line`], constant wind per trial plus an optional
-//! 1 − cos gust, the paper vehicle (no roll or airspeed dynamics), perfect
+//! (`carrot.rs`), PLOS (`plos.rs`), the vector field (`vector_field.rs`),
+//! NPFG (`npfg.rs`) and L1, both presets (`l1.rs`: ArduPilot's cross-track
+//! integrator is the lane's [`LaneLaw::State`], kept only while the lane
+//! flies) on a [`Line`], constant wind per trial plus an optional 1 − cos
+//! gust, the paper vehicle (no roll or airspeed dynamics), perfect
 //! navigation; an observer per lane (`LineLanes::fly_observed`: requirement
 //! monitors) sees the scalar loop's samples. The campaign runner flies every flight of that
 //! kind here and everything else in the scalar loop (`simulate.rs`,
@@ -25,9 +27,10 @@
 //! loop's operations — the heading's unit vector is libm's, computed once
 //! per trial, the gust's cosine is `vmath::cos` in both, and so are the
 //! angle laws' arctangents (`vmath::atan`, `vmath::atan2`; their `wrap_pi`
-//! is `vmath::wrap_pi_bounded` here, the same bits) and NPFG's sines and
+//! is `vmath::wrap_pi_bounded` here, the same bits), NPFG's sines and
 //! `hypot` (`vmath::sin_cos_bounded` here, the same bits on its bounded
-//! arguments) — so a trial's
+//! arguments) and L1's arcsine and sine (`vmath::asin`, `vmath::sin`, here
+//! `vmath::sin_bounded`) — so a trial's
 //! metrics are the same bits here (alone, W = 1, or in any lane of any
 //! group, on any instruction set) and in [`crate::simulate()`] (tested).
 
@@ -36,6 +39,7 @@ mod aogl;
 mod carrot;
 mod dispatch;
 mod group;
+mod l1;
 mod lqr;
 mod nlgl;
 mod npfg;
@@ -50,6 +54,7 @@ pub use aogl::AoglLanes;
 pub use carrot::CarrotLanes;
 pub use dispatch::Isa;
 pub use group::{LaneInput, LaneLaw};
+pub use l1::L1Lanes;
 pub use lqr::LqrLanes;
 pub use nlgl::NlglLanes;
 pub use npfg::NpfgLanes;

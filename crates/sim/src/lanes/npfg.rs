@@ -222,8 +222,10 @@ impl NpfgLanes {
 }
 
 impl LaneLaw for NpfgLanes {
+    type State = ();
+
     #[inline(always)]
-    fn command(&self, x: &LaneInput) -> f64 {
+    fn command(&self, _: &mut (), x: &LaneInput) -> f64 {
         // A: speeds.
         let wind = x.wind_mps;
         let ground_velocity = x.ground_velocity_mps;
