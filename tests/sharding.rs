@@ -382,3 +382,45 @@ direction_deg = { dist = "circle" }
         }
     }
 }
+
+/// The same with the roll-lag plant and Dryden turbulence (each trial's
+/// series built once per block for the lane laws) and NPFG beside AOGL and
+/// NLGL in the scalar loop: the lanes and `CROSSWIND_LANES=off` write the
+/// same bytes.
+#[test]
+fn lanes_with_roll_lag_and_turbulence_write_the_scalar_bytes() {
+    let tmp = TempDir::new("lanes-rollturb");
+    let text = campaign(600)
+        .replace("duration_s = 2.0", "duration_s = 8.0")
+        .replace(
+            "min_turn_radius_m = 75.0",
+            "min_turn_radius_m = 75.0\nroll = { time_constant_s = 0.5, bank_limit_deg = 35.0 }",
+        )
+        .replace("[sample]", "[[law]]\nlaw = \"npfg\"\n\n[sample]")
+        + r#"
+[turbulence]
+altitude_m = 100.0
+severity = ["moderate", "severe"]
+
+[gust]
+amplitude_mps = { dist = "uniform", min = 0.0, max = 5.0 }
+onset_s = { dist = "uniform", min = 1.0, max = 6.0 }
+duration_s = { dist = "uniform", min = 0.5, max = 3.0 }
+direction_deg = { dist = "circle" }
+"#;
+    let file = write_campaign(tmp.path(), &text);
+    let lanes = tmp.path().join("lanes");
+    run_ok(&file, &lanes, &["--threads", "2"]);
+    let out = tmp.path().join("scalar");
+    let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
+        .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", "2"])
+        .current_dir(root())
+        .env("CI", "1")
+        .env("CROSSWIND_LANES", "off")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["trials.parquet", "summary.parquet"] {
+        assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{f}");
+    }
+}

@@ -12,11 +12,16 @@
 //!   monitors themselves run per lane, after each vectorised step); without
 //!   named requirements the implicit band margin is read off the metrics, as
 //!   in the scalar path;
-//! - the vehicle is the paper's (no roll or airspeed dynamics) and a clipped
-//!   command turns less than 0.1 rad per step (`LineLanes::new`);
-//! - per trial: a steady mean wind with at most one gust, no turbulence, no
-//!   estimate error, perfect navigation (a block holding any other trial
-//!   flies in the scalar loop).
+//! - the vehicle has no airspeed dynamics (the roll-lag plant is modelled)
+//!   and an applied command turns less than 0.1 rad per step
+//!   (`LineLanes::new`);
+//! - per trial: a steady mean wind with at most one gust and optional
+//!   Dryden turbulence, no estimate error, perfect navigation (a block
+//!   holding any other trial flies in the scalar loop). The turbulence is a
+//!   function of time only: the block computes each trial's series once
+//!   (`TrialWind::turbulence_series`, the scalar model's own arithmetic from
+//!   the trial's `turb_u` / `turb_v` streams, final state included) and
+//!   every lane law of the block reads it.
 //!
 //! The lanes give the scalar loop's bits (tested on whole campaigns below and
 //! law by law in crosswind-sim), so the choice changes the speed only, never a
@@ -30,7 +35,7 @@ use crate::spec::Campaign;
 use crate::trial::{
     LANES, TrialResult, band_margin, fly, fly_group, margins, run_input_group, run_inputs, trial_monitors,
 };
-use crosswind_core::Path;
+use crosswind_core::{Path, Vec2};
 use crosswind_sim::lanes::{
     AoglLanes, CarrotLanes, Isa, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
 };
@@ -82,7 +87,7 @@ impl LaneForm {
     fn fly(
         &self,
         lanes: &LineLanes,
-        padded: &[LineTrial; BLOCK],
+        padded: &[LineTrial<'_>; BLOCK],
         n: usize,
         monitors: Option<&mut [TrialMonitors; BLOCK]>,
     ) -> Vec<TrialMetrics> {
@@ -143,15 +148,15 @@ fn lanes_turned_off() -> bool {
 }
 
 /// The trial as the lanes take it, when its wind and navigation are of the
-/// kind they model.
-fn line_trial(wind: &CampaignWind, nav: &CampaignNavigation, initial: InitialState) -> Option<LineTrial> {
-    if nav.is_some() || wind.turbulence.is_some() || wind.estimate.is_some() || wind.gusts.len() > 1 {
+/// kind they model; its turbulence series is the caller's to attach.
+fn line_trial(wind: &CampaignWind, nav: &CampaignNavigation, initial: InitialState) -> Option<LineTrial<'static>> {
+    if nav.is_some() || wind.estimate.is_some() || wind.gusts.len() > 1 {
         return None;
     }
     let MeanWind::Steady(wind_mps) = wind.mean else {
         return None;
     };
-    Some(LineTrial { initial, wind_mps, gust: wind.gusts.first().copied() })
+    Some(LineTrial { initial, wind_mps, gust: wind.gusts.first().copied(), turbulence: None })
 }
 
 /// Puts a wave's trials in the order in which they are cut into blocks: by
@@ -179,20 +184,25 @@ pub fn run_input_block(
     }
     let mut winds = Vec::with_capacity(inputs.len());
     let mut navs = Vec::with_capacity(inputs.len());
-    let mut trials = Vec::with_capacity(inputs.len());
+    let mut bare = Vec::with_capacity(inputs.len());
     for i in &inputs {
         let (wind, nav) = (i.wind_model(campaign)?, i.navigation_model(campaign)?);
         let Some(t) = line_trial(&wind, &nav, i.initial_state(campaign)) else {
             break;
         };
-        trials.push(t);
+        bare.push(t);
         winds.push(wind);
         navs.push(nav);
     }
-    if trials.len() < inputs.len() {
+    if bare.len() < inputs.len() {
         return scalar_block(campaign, inputs);
     }
-    let padded: [LineTrial; BLOCK] = std::array::from_fn(|i| trials.get(i).copied().unwrap_or(trials[0]));
+    // Once per trial for every lane law (the scalar loop regenerates it per
+    // law); the models are left reset for the block's scalar laws.
+    let series: Vec<Option<Vec<Vec2>>> = winds.iter_mut().map(|w| w.turbulence_series(&campaign.sim)).collect();
+    let trials: Vec<LineTrial<'_>> =
+        bare.iter().zip(&series).map(|(t, s)| LineTrial { turbulence: s.as_deref(), ..*t }).collect();
+    let padded: [LineTrial<'_>; BLOCK] = std::array::from_fn(|i| trials.get(i).copied().unwrap_or(trials[0]));
     let n = trials.len();
     // Monitors only for named requirements: the implicit one is read off the metrics.
     let mut monitors: Option<Box<[TrialMonitors; BLOCK]>> =
@@ -232,7 +242,7 @@ fn scalar_law(
     law_index: usize,
     winds: &mut [CampaignWind],
     navs: &mut [CampaignNavigation],
-    trials: &[LineTrial],
+    trials: &[LineTrial<'_>],
     mut monitors: Option<&mut [TrialMonitors; BLOCK]>,
 ) -> Vec<TrialMetrics> {
     let mut out = Vec::with_capacity(trials.len());
@@ -416,15 +426,51 @@ mod tests {
 
     #[test]
     fn campaigns_the_lanes_do_not_model_keep_the_scalar_path() {
-        // An orbit, turbulence (per trial), a mission.
+        // An orbit, a mission.
         assert!(LanePlan::for_campaign(&load("all-laws-orbit.toml", without_requirements)).is_none());
         assert!(LanePlan::for_campaign(&load("ecc-square-mission.toml", without_requirements)).is_none());
-        let turbulent = load("turbulence-line.toml", without_requirements);
-        if let Some(plan) = LanePlan::for_campaign(&turbulent) {
-            // The plan exists (line, paper vehicle) but no trial is of the
-            // lanes' kind: the block is the scalar one.
-            let block = run_trial_block(&turbulent, Some(&plan), 4, 16).unwrap();
-            assert_eq!(block, run_trial_block(&turbulent, None, 4, 16).unwrap());
+    }
+
+    #[test]
+    fn turbulence_and_roll_lag_blocks_are_the_single_trials_bit_for_bit() {
+        // turbulence-line: Dryden turbulence (moderate / severe), a 1 − cos
+        // gust, the roll-lag plant (0.5 s, 35°); AOGL and NLGL in the lanes,
+        // NPFG beside them in the scalar loop, from the same winds.
+        let c = load("turbulence-line.toml", without_requirements);
+        assert!(c.vehicle.roll().is_some());
+        let plan = LanePlan::for_campaign(&c).expect("the turbulent line with roll lag flies in the lanes");
+        assert_eq!((plan.lane_laws(), c.laws.len()), (2, 3));
+        let mut drawn: Vec<TrialInputs> = (0..40).map(|t| TrialInputs::draw(&c, t)).collect();
+        assert!(drawn.iter().all(|i| i.turbulence.is_some() && i.gusts.len() == 1));
+        order_for_blocks(&mut drawn);
+        // Two full blocks and a short one (padded lanes).
+        for chunk in drawn.chunks(BLOCK) {
+            let out = run_input_block(&c, &plan, chunk.to_vec()).unwrap();
+            assert_eq!(out.len(), chunk.len());
+            for (r, i) in out.iter().zip(chunk) {
+                let alone = run_trial(&c, i.trial).unwrap();
+                for (a, b) in r.metrics.iter().zip(&alone.metrics) {
+                    assert_eq!(a.bits(), b.bits(), "trial {}", i.trial);
+                }
+                assert_eq!(*r, alone, "trial {}", i.trial);
+            }
         }
+        // As shipped, with its three requirements (hold, recover on the
+        // gust, saturation): the margins too, from the lanes' samples.
+        let shipped = load("turbulence-line.toml", |t| t);
+        assert_eq!(shipped.requirements.len(), 3);
+        let plan = LanePlan::for_campaign(&shipped).expect("requirements fly in the lanes");
+        let block = run_trial_block(&shipped, Some(&plan), 5, 16).unwrap();
+        for (i, r) in block.iter().enumerate() {
+            assert_eq!(*r, run_trial(&shipped, 5 + i as u64).unwrap(), "shipped: trial {}", 5 + i);
+        }
+        // Not vacuous: without its turbulence the trial flies otherwise.
+        let calm = load("turbulence-line.toml", |t| {
+            without_requirements(t)
+                .replace("[turbulence]\naltitude_m = 100.0\nseverity = [\"moderate\", \"severe\"]\n", "")
+        });
+        assert!(calm.inputs.turbulence.is_none());
+        let (a, b) = (run_trial(&c, 3).unwrap(), run_trial(&calm, 3).unwrap());
+        assert_ne!(a.metrics[0].effort_u2, b.metrics[0].effort_u2);
     }
 }

@@ -5,7 +5,13 @@
 //! Run: `cargo bench -p crosswind-sim --bench lanes`. Each iteration flies
 //! the same 32 trials of 60 s at dt = 0.01 s (6000 steps) on the paper's
 //! line, wind U[0, 0.5v] towards any direction, up to 50 m off the line
-//! with up to ±60° of heading error; divan's items are trial-steps.
+//! with up to ±60° of heading error; divan's items are trial-steps. The
+//! `*_rollturb_*` benches fly the same trials with turbulence-line's roll-lag
+//! plant (τ_φ = 0.5 s, 35°) and Dryden turbulence (moderate / severe at
+//! 100 m) on every trial: today's loop generates the turbulence as it flies,
+//! once per law (as the campaign's scalar path does); the lanes read series
+//! computed once outside the timed loop (as a campaign block computes them
+//! once for all its lane laws).
 
 use crosswind_core::guidance::{Aogl, Carrot, Lqr, Nlgl, Plos, VectorField};
 use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
@@ -13,6 +19,9 @@ use crosswind_sim::lanes::{
     AoglLanes, CarrotLanes, Isa, LaneLaw, LineTrial, LqrLanes, NlglLanes, PlosLanes, VectorFieldLanes,
     simulate_line_trials,
 };
+use crosswind_sim::noise::SplitMixGaussian;
+use crosswind_sim::vehicle::RollDynamics;
+use crosswind_sim::wind::{DrydenParams, DrydenTurbulence, MeanWind, Severity, TrialWind};
 use crosswind_sim::{ConstantWind, InitialState, SimConfig, TrialMetrics, VehicleParams, simulate_lanes};
 use divan::black_box;
 use divan::counter::ItemsCount;
@@ -26,7 +35,7 @@ const TRIALS: usize = 32;
 const STEPS: usize = 6000;
 
 /// A fixed pseudo-random set (a Weyl sequence; no RNG crate in sim).
-fn trials() -> Vec<LineTrial> {
+fn trials() -> Vec<LineTrial<'static>> {
     let frac = |k: usize, a: f64| (k as f64 * a).fract();
     (0..TRIALS)
         .map(|k| LineTrial {
@@ -36,6 +45,7 @@ fn trials() -> Vec<LineTrial> {
             },
             wind_mps: ConstantWind::towards(12.5 * frac(k, 0.569_840_290_9), TAU * frac(k, 0.412_454_033_6)).wind_mps,
             gust: None,
+            turbulence: None,
         })
         .collect()
 }
@@ -103,6 +113,83 @@ macro_rules! law_benches {
     };
 }
 
+/// turbulence-line's vehicle: the paper's with the roll-lag plant.
+fn rolling() -> VehicleParams {
+    VehicleParams::paper()
+        .with_roll(RollDynamics { time_constant_s: 0.5, bank_limit_rad: Some(35f64.to_radians()) })
+        .unwrap()
+}
+
+/// Trial k's turbulence, moderate and severe in turn, along the mean wind.
+fn dryden(k: usize, t: &LineTrial) -> DrydenTurbulence<SplitMixGaussian> {
+    let (cfg, _) = setup();
+    let severity = [Severity::Moderate, Severity::Severe][k % 2];
+    let p = DrydenParams::low_altitude(100.0, severity.w20_mps(), 25.0);
+    let (u, v) = (SplitMixGaussian::new(2 * k as u64), SplitMixGaussian::new(2 * k as u64 + 1));
+    DrydenTurbulence::new(p, cfg.dt_s(), t.wind_mps.angle(), u, v).unwrap()
+}
+
+/// Today's path with roll lag and turbulence: groups of four, each wind
+/// regenerating its turbulence as it flies.
+fn today_rollturb<L: GuidanceLaw + Clone>(law: &L, t: &[LineTrial]) -> f64 {
+    let (cfg, line) = setup();
+    let path = Path::Line(line);
+    let mut sum = 0.0;
+    for (c, g) in t.chunks(4).enumerate() {
+        let mut winds: [TrialWind<SplitMixGaussian>; 4] = std::array::from_fn(|i| {
+            TrialWind::new(MeanWind::Steady(g[i].wind_mps), vec![], Some(dryden(4 * c + i, &g[i])), None)
+        });
+        let inits: [InitialState; 4] = std::array::from_fn(|i| g[i].initial);
+        let mut laws: [L; 4] = std::array::from_fn(|_| law.clone());
+        let m: [TrialMetrics; 4] = simulate_lanes(&cfg, rolling(), &path, &mut laws, &mut winds, &inits);
+        sum += m.iter().map(|x| x.peak_abs_error_m).sum::<f64>();
+    }
+    sum
+}
+
+fn bench_today_rollturb<L: GuidanceLaw + Clone>(b: divan::Bencher, law: L) {
+    let t = trials();
+    b.counter(ItemsCount::new(TRIALS * STEPS)).bench_local(|| today_rollturb(black_box(&law), &t));
+}
+
+fn bench_soa_rollturb<L: LaneLaw, const W: usize>(b: divan::Bencher, isa: Isa, law: L) {
+    if !isa.available() {
+        eprintln!("{} not available on this CPU: skipped", isa.name());
+        return;
+    }
+    let (cfg, line) = setup();
+    let base = trials();
+    let series: Vec<Vec<Vec2>> =
+        base.iter().enumerate().map(|(k, x)| dryden(k, x).velocity_series(cfg.dt_s(), cfg.steps())).collect();
+    let t: Vec<LineTrial> = base.iter().zip(&series).map(|(x, s)| LineTrial { turbulence: Some(s), ..*x }).collect();
+    b.counter(ItemsCount::new(TRIALS * STEPS)).bench_local(|| {
+        let m = simulate_line_trials::<L, W>(isa, &cfg, rolling(), &line, black_box(&law), &t).unwrap();
+        m.iter().map(|x| x.peak_abs_error_m).sum::<f64>()
+    });
+}
+
+/// One law's benches with the roll-lag plant and turbulence.
+macro_rules! rollturb_benches {
+    ($today:ident, $baseline:ident, $avx2:ident, $avx512:ident, [$($w:literal),*], $law:expr, $lanes:path) => {
+        #[divan::bench]
+        fn $today(b: divan::Bencher) {
+            bench_today_rollturb(b, $law);
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $baseline<const W: usize>(b: divan::Bencher) {
+            bench_soa_rollturb::<_, W>(b, Isa::Baseline, $lanes(&$law));
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $avx2<const W: usize>(b: divan::Bencher) {
+            bench_soa_rollturb::<_, W>(b, Isa::Avx2, $lanes(&$law));
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $avx512<const W: usize>(b: divan::Bencher) {
+            bench_soa_rollturb::<_, W>(b, Isa::Avx512, $lanes(&$law));
+        }
+    };
+}
+
 /// ECC 2013 Table I's line setting (q22 = 5).
 fn lqr() -> Lqr {
     Lqr::new(1.0, 5.0, 1.0).unwrap()
@@ -155,4 +242,23 @@ law_benches!(
     [8, 16],
     Plos::default(),
     PlosLanes::new
+);
+// turbulence-line's vehicle and wind (roll lag, Dryden turbulence).
+rollturb_benches!(
+    aogl_rollturb_today_lanes4,
+    aogl_rollturb_soa_baseline,
+    aogl_rollturb_soa_avx2,
+    aogl_rollturb_soa_avx512,
+    [8, 16],
+    Aogl::default(),
+    AoglLanes::new
+);
+rollturb_benches!(
+    nlgl_rollturb_today_lanes4,
+    nlgl_rollturb_soa_baseline,
+    nlgl_rollturb_soa_avx2,
+    nlgl_rollturb_soa_avx512,
+    [8, 16],
+    Nlgl::default(),
+    NlglLanes::new
 );

@@ -5,7 +5,7 @@
 //! first-order airspeed dynamics V̇ = (V_c − V)/τ_V, V ∈ [V_min, V_max].
 //! With both off (the default) it is exactly the paper's model.
 
-use crosswind_core::{InvalidParameter, Vec2};
+use crosswind_core::{InvalidParameter, Vec2, vmath};
 
 /// Standard gravity, m/s².
 pub const G_MPS2: f64 = 9.80665;
@@ -24,6 +24,21 @@ pub struct RollDynamics {
 impl RollDynamics {
     /// Test-bed default on a line: τ_φ = 0.5 s (Stastny's test bed, `pysrc/simulation_env.py`).
     pub const DEFAULT_TIME_CONSTANT_S: f64 = 0.5;
+
+    /// The exact first-order lag over one held step of `dt_s`: the weight
+    /// of the old bank in the new one, e^(−Δt/τ), and in the step's mean,
+    /// (τ/Δt)(1 − e^(−Δt/τ)), both from one `exp_m1` (accurate for Δt ≪ τ);
+    /// `None` for τ = 0 (the bank is the command). A constant of the
+    /// campaign: the SIMD lane groups (`crate::lanes`) compute it once, the
+    /// scalar loop at every step, the same bits.
+    #[inline]
+    pub fn lag_weights(&self, dt_s: f64) -> Option<(f64, f64)> {
+        (self.time_constant_s > 0.0).then(|| {
+            let x = dt_s / self.time_constant_s;
+            let em1 = (-x).exp_m1();
+            (1.0 + em1, -em1 / x)
+        })
+    }
 }
 
 /// Where the airspeed command comes from.
@@ -194,20 +209,20 @@ impl Vehicle {
         let Some(r) = self.params.roll else {
             return u_mps2;
         };
-        let mut phi_c = (u_mps2 / G_MPS2).atan();
+        // vmath's atan and tan (≤ 1 ulp from libm, docs/modelling-choices.md
+        // M27), not libm's: the lane groups (`crate::lanes`) evaluate them for
+        // W trials at once, and a trial must be the same bits there and here.
+        let mut phi_c = vmath::atan(u_mps2 / G_MPS2);
         if let Some(lim) = r.bank_limit_rad {
             phi_c = phi_c.max(-lim).min(lim);
         }
         let phi0 = self.state.bank_rad;
-        let (phi1, mean) = if r.time_constant_s > 0.0 {
-            let x = dt_s / r.time_constant_s;
-            let em1 = (-x).exp_m1();
-            (phi_c + (phi0 - phi_c) * (1.0 + em1), phi_c + (phi0 - phi_c) * (-em1 / x))
-        } else {
-            (phi_c, phi_c)
+        let (phi1, mean) = match r.lag_weights(dt_s) {
+            Some((decay, mean_weight)) => (phi_c + (phi0 - phi_c) * decay, phi_c + (phi0 - phi_c) * mean_weight),
+            None => (phi_c, phi_c),
         };
         self.state.bank_rad = phi1;
-        G_MPS2 * mean.tan()
+        G_MPS2 * vmath::tan(mean)
     }
 
     /// Advances the airspeed over `dt_s` towards the command (exact

@@ -3,8 +3,9 @@
 //! that LLVM's loop vectoriser turns it into W-wide SIMD.
 //!
 //! Each lane performs, operation for operation, what `Lane::step` in
-//! `simulate.rs` does for a trial on a line with the paper vehicle
-//! (`Vehicle::advance`'s series branch, `MetricsAccumulator::observe`), with
+//! `simulate.rs` does for a trial on a line with the paper vehicle or its
+//! roll-lag plant (`Vehicle::roll_response`, `Vehicle::advance`'s series
+//! branch, `MetricsAccumulator::observe`), with
 //! every `if` of the scalar loop turned into a select on the lane's mask:
 //! a lane that has diverged keeps its state and sums unchanged, as the
 //! scalar loop's early return does. Rust never contracts `a·b + c` into an
@@ -13,6 +14,7 @@
 use super::LineTrial;
 use crate::metrics::{MetricsAccumulator, TrialMetrics};
 use crate::record::{Observer, Sample};
+use crate::vehicle::G_MPS2;
 use crate::wind::OneMinusCosineGust;
 use crosswind_core::{Line, PathGeometry, Vec2, vmath};
 
@@ -64,11 +66,24 @@ pub(crate) struct Setup {
     pub divergence_limit_m: f64,
     pub airspeed_mps: f64,
     pub u_max_mps2: f64,
+    /// The roll-lag plant, if the vehicle has one.
+    pub roll: Option<RollSetup>,
+}
+
+/// The roll-lag plant's constants (`Vehicle::roll_response`): the bank
+/// limit (+∞ for none) and the exact lag's weights
+/// (`RollDynamics::lag_weights`, computed once; `lag` false for τ = 0).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RollSetup {
+    pub bank_limit_rad: f64,
+    pub lag: bool,
+    pub decay: f64,
+    pub mean_weight: f64,
 }
 
 /// State and running metrics of W trials, one array per quantity.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Group<const W: usize> {
+pub(crate) struct Group<'a, const W: usize> {
     // vehicle
     px: [f64; W],
     py: [f64; W],
@@ -76,6 +91,8 @@ pub(crate) struct Group<const W: usize> {
     hy: [f64; W],
     /// ψ, rad, unwrapped (`VehicleState::heading_rad`): only observers read it.
     psi: [f64; W],
+    /// Bank φ, rad (the roll-lag plant's state; starts level).
+    bank: [f64; W],
     // wind: the mean and one optional 1 − cos gust per lane
     wx: [f64; W],
     wy: [f64; W],
@@ -89,6 +106,10 @@ pub(crate) struct Group<const W: usize> {
     any_gust: bool,
     /// The gusts themselves, for the final sample (one lane at a time).
     gusts: [Option<OneMinusCosineGust>; W],
+    // Dryden turbulence: one precomputed series per lane (empty for none)
+    turbulence: [&'a [Vec2]; W],
+    has_turbulence: [bool; W],
+    any_turbulence: bool,
     // still flying (not diverged)
     active: [bool; W],
     // metrics (counts as f64: exact below 2⁵³ steps)
@@ -118,9 +139,9 @@ pub(crate) struct Group<const W: usize> {
 // The lane loops index a dozen arrays by one `i`: the form LLVM's loop
 // vectoriser sees as one loop over the lanes.
 #[allow(clippy::needless_range_loop)]
-impl<const W: usize> Group<W> {
+impl<'a, const W: usize> Group<'a, W> {
     #[inline(always)]
-    pub fn new(trials: &[LineTrial; W]) -> Self {
+    pub fn new(trials: &[LineTrial<'a>; W]) -> Self {
         // The heading's unit vector as `Vehicle::new` makes it (libm, once
         // per trial: not in the loop).
         let heading: [Vec2; W] = std::array::from_fn(|i| Vec2::from_angle(trials[i].initial.heading_rad));
@@ -128,12 +149,14 @@ impl<const W: usize> Group<W> {
             std::array::from_fn(|i| trials[i].gust.as_ref().map_or(0.0, f))
         };
         let has_gust = std::array::from_fn(|i| trials[i].gust.is_some());
+        let has_turbulence = std::array::from_fn(|i| trials[i].turbulence.is_some());
         Self {
             px: std::array::from_fn(|i| trials[i].initial.position_m.x),
             py: std::array::from_fn(|i| trials[i].initial.position_m.y),
             hx: std::array::from_fn(|i| heading[i].x),
             hy: std::array::from_fn(|i| heading[i].y),
             psi: std::array::from_fn(|i| trials[i].initial.heading_rad),
+            bank: [0.0; W],
             wx: std::array::from_fn(|i| trials[i].wind_mps.x),
             wy: std::array::from_fn(|i| trials[i].wind_mps.y),
             has_gust,
@@ -147,6 +170,9 @@ impl<const W: usize> Group<W> {
             }),
             any_gust: has_gust.iter().any(|&g| g),
             gusts: std::array::from_fn(|i| trials[i].gust),
+            turbulence: std::array::from_fn(|i| trials[i].turbulence.unwrap_or(&[])),
+            has_turbulence,
+            any_turbulence: has_turbulence.iter().any(|&t| t),
             active: [true; W],
             steps: [0.0; W],
             peak: [0.0; W],
@@ -216,34 +242,70 @@ impl<const W: usize> Group<W> {
         out
     }
 
+    /// Each lane's turbulence at step `k` (0 for lanes without): a scalar
+    /// gather from the series, outside the lane loop, so that the loop
+    /// reads two arrays.
+    #[inline(always)]
+    fn turbulence_at(&self, k: u64) -> ([f64; W], [f64; W]) {
+        let (mut x, mut y) = ([0.0; W], [0.0; W]);
+        if self.any_turbulence {
+            for i in 0..W {
+                if self.has_turbulence[i] {
+                    let v = self.turbulence[i][k as usize];
+                    (x[i], y[i]) = (v.x, v.y);
+                }
+            }
+        }
+        (x, y)
+    }
+
     /// Step `k` of every lane (a diverged lane is left as it is); with
     /// `RECORD`, what each lane's observer is to see of the step goes to
     /// `seen` (`Lane::step` in `simulate.rs` records it at once; the group
-    /// hands it over a chunk of steps at a time, [`fly`]).
+    /// hands it over a chunk of steps at a time, [`fly`]). `ROLL`: the
+    /// vehicle has the roll-lag plant (`s.roll` is `Some`).
+    ///
+    /// Without it, one lane loop. With it, the step's mean bank needs a
+    /// tangent, whose huge-argument branch (`vmath::tan_lanes`) would stop
+    /// the loop from vectorising, so the step is two loops around one
+    /// `tan_lanes`: up to the bank (wind, command, metrics, the bank's
+    /// lag), then the arc.
     #[inline(always)]
-    fn step<L: LaneLaw, const RECORD: bool>(&mut self, k: u64, s: &Setup, law: &L, seen: &mut SeenLanes<W>) {
+    fn step<L: LaneLaw, const RECORD: bool, const ROLL: bool>(
+        &mut self,
+        k: u64,
+        s: &Setup,
+        law: &L,
+        seen: &mut SeenLanes<W>,
+    ) {
         let dt = s.dt_s;
         let t = k as f64 * dt;
         let gust = if self.any_gust { self.gust_speed(t) } else { [0.0; W] };
+        let (tx, ty) = self.turbulence_at(k);
         let v = s.airspeed_mps;
         let umax = s.u_max_mps2;
-        let dt_over_v = dt / v;
-        let v_dt = v * dt;
         let origin = s.line.origin_m();
         let tangent = s.line.tangent();
         let line_angle_rad = s.line.angle_rad();
+        let roll =
+            s.roll.unwrap_or(RollSetup { bank_limit_rad: f64::INFINITY, lag: false, decay: 0.0, mean_weight: 0.0 });
         if RECORD {
             // The state at the start of the step.
             (seen.px, seen.py, seen.hx, seen.hy, seen.psi) = (self.px, self.py, self.hx, self.hy, self.psi);
             seen.gust = gust;
         }
+        // What the second loop reads (ROLL only): the wind, the mean bank, alive.
+        let mut wx = [0.0; W];
+        let mut wy = [0.0; W];
+        let mut mean_bank = [0.0; W];
+        let mut alive_now = [false; W];
         for i in 0..W {
             let p = Vec2::new(self.px[i], self.py[i]);
             let c = Vec2::new(self.hx[i], self.hy[i]);
-            // `SteadyWithGusts::wind_mps` with one gust, `ConstantWind` without.
-            let mean = Vec2::new(self.wx[i], self.wy[i]);
-            let gusty = mean + Vec2::new(self.gust_dx[i], self.gust_dy[i]) * gust[i];
-            let w = if self.has_gust[i] { gusty } else { mean };
+            // `TrialWind::wind_mps`: the mean, then the gust, then the
+            // turbulence (`SteadyWithGusts` with one gust, `ConstantWind`
+            // without either).
+            let w = self.wind(i, gust[i], tx[i], ty[i]);
             let vg = c * v + w;
             // `Line::locate`
             let r = p - origin;
@@ -266,49 +328,7 @@ impl<const W: usize> Group<W> {
             let u_raw = law.command(&input);
             let u = u_raw.max(-umax).min(umax);
             let saturated = u_raw.abs() > umax;
-
-            // `MetricsAccumulator::observe`, selected on `alive`.
-            let a = d.abs();
-            let outside = a > s.band_m;
-            let exit = outside & !self.was_outside[i] & (self.steps[i] > 0.0) & self.ever_inside[i];
-            let sel = |new: f64, old: f64| if alive { new } else { old };
-            self.peak[i] = sel(self.peak[i].max(a), self.peak[i]);
-            self.sum_d2[i] = sel(self.sum_d2[i] + d * d, self.sum_d2[i]);
-            self.sum_abs_d[i] = sel(self.sum_abs_d[i] + a, self.sum_abs_d[i]);
-            let count = |flag: bool, n: f64| if alive & flag { n + 1.0 } else { n };
-            self.outside_steps[i] = count(outside, self.outside_steps[i]);
-            self.exits[i] = count(exit, self.exits[i]);
-            let first_missing = self.first_exit_s[i] < 0.0;
-            self.first_exit_s[i] = if alive & exit & first_missing { t } else { self.first_exit_s[i] };
-            self.settle_time_s[i] = if alive & outside { t + dt } else { self.settle_time_s[i] };
-            self.ever_inside[i] |= alive & !outside;
-            self.was_outside[i] = if alive { outside } else { self.was_outside[i] };
-            self.sum_u2[i] = sel(self.sum_u2[i] + u * u, self.sum_u2[i]);
-            self.sum_abs_u[i] = sel(self.sum_abs_u[i] + u.abs(), self.sum_abs_u[i]);
-            self.saturated_steps[i] = count(saturated, self.saturated_steps[i]);
-            self.steps[i] = sel(self.steps[i] + 1.0, self.steps[i]);
-
-            // `Vehicle::advance`, series branch (the group is built only when
-            // |h| ≤ u_max·dt/v < 0.1, where the scalar takes it every step).
-            let h = u * dt_over_v;
-            let h2 = h * h;
-            let sinc = 1.0 + h2 * (-1.0 / 6.0 + h2 * (1.0 / 120.0 + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0))));
-            let versc =
-                h * (0.5 + h2 * (-1.0 / 24.0 + h2 * (1.0 / 720.0 + h2 * (-1.0 / 40_320.0 + h2 * (1.0 / 3_628_800.0)))));
-            let cos_h = 1.0 - h * versc;
-            let sin_h = h * sinc;
-            let cp = c.perp();
-            let p1 = p + ((c * sinc + cp * versc) * v_dt + w * dt);
-            let rotated = c * cos_h + cp * sin_h;
-            let kn = 0.5 * (3.0 - rotated.norm_squared());
-            let c1 = rotated * kn;
-            self.px[i] = sel(p1.x, p.x);
-            self.py[i] = sel(p1.y, p.y);
-            self.hx[i] = sel(c1.x, c.x);
-            self.hy[i] = sel(c1.y, c.y);
-            let psi = self.psi[i];
-            self.psi[i] = sel(psi + h, psi);
-            self.active[i] = alive;
+            self.observe(i, alive, s, t, d, u, saturated);
             if RECORD {
                 // What the step computed, in the group's own arrays (stores
                 // through `seen` here kept LLVM from vectorising the loop).
@@ -319,11 +339,102 @@ impl<const W: usize> Group<W> {
                 self.seen_u_raw[i] = u_raw;
                 self.seen_u[i] = u;
             }
+            if ROLL {
+                // `Vehicle::roll_response`: the bank command, clamped, and
+                // the exact lag over the step; the tangent in the next loop.
+                let phi_c = vmath::atan(u / G_MPS2).max(-roll.bank_limit_rad).min(roll.bank_limit_rad);
+                let phi0 = self.bank[i];
+                let lagged = phi_c + (phi0 - phi_c) * roll.decay;
+                let lagged_mean = phi_c + (phi0 - phi_c) * roll.mean_weight;
+                let phi1 = if roll.lag { lagged } else { phi_c };
+                mean_bank[i] = if roll.lag { lagged_mean } else { phi_c };
+                self.bank[i] = if alive { phi1 } else { phi0 };
+                (wx[i], wy[i]) = (w.x, w.y);
+                alive_now[i] = alive;
+            } else {
+                self.advance(i, alive, s, p, c, w, u);
+            }
+        }
+        if ROLL {
+            let tan = vmath::tan_lanes(mean_bank);
+            for i in 0..W {
+                let p = Vec2::new(self.px[i], self.py[i]);
+                let c = Vec2::new(self.hx[i], self.hy[i]);
+                self.advance(i, alive_now[i], s, p, c, Vec2::new(wx[i], wy[i]), G_MPS2 * tan[i]);
+            }
         }
         if RECORD {
             (seen.alive, seen.d, seen.wx, seen.wy, seen.u_raw, seen.u) =
                 (self.seen_alive, self.seen_d, self.seen_wx, self.seen_wy, self.seen_u_raw, self.seen_u);
         }
+    }
+
+    /// Lane `i`'s wind with gust speed `gust` and turbulence (`tx`, `ty`):
+    /// `TrialWind::wind_mps`'s additions in its order, each selected.
+    #[inline(always)]
+    fn wind(&self, i: usize, gust: f64, tx: f64, ty: f64) -> Vec2 {
+        let mean = Vec2::new(self.wx[i], self.wy[i]);
+        let gusty = mean + Vec2::new(self.gust_dx[i], self.gust_dy[i]) * gust;
+        let w = if self.has_gust[i] { gusty } else { mean };
+        let turbulent = w + Vec2::new(tx, ty);
+        if self.has_turbulence[i] { turbulent } else { w }
+    }
+
+    /// `MetricsAccumulator::observe` of lane `i`, selected on `alive`
+    /// (the clipped command `u`, as the scalar loop's metrics and `Sample`:
+    /// not the roll plant's applied one).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn observe(&mut self, i: usize, alive: bool, s: &Setup, t: f64, d: f64, u: f64, saturated: bool) {
+        let a = d.abs();
+        let outside = a > s.band_m;
+        let exit = outside & !self.was_outside[i] & (self.steps[i] > 0.0) & self.ever_inside[i];
+        let sel = |new: f64, old: f64| if alive { new } else { old };
+        self.peak[i] = sel(self.peak[i].max(a), self.peak[i]);
+        self.sum_d2[i] = sel(self.sum_d2[i] + d * d, self.sum_d2[i]);
+        self.sum_abs_d[i] = sel(self.sum_abs_d[i] + a, self.sum_abs_d[i]);
+        let count = |flag: bool, n: f64| if alive & flag { n + 1.0 } else { n };
+        self.outside_steps[i] = count(outside, self.outside_steps[i]);
+        self.exits[i] = count(exit, self.exits[i]);
+        let first_missing = self.first_exit_s[i] < 0.0;
+        self.first_exit_s[i] = if alive & exit & first_missing { t } else { self.first_exit_s[i] };
+        self.settle_time_s[i] = if alive & outside { t + s.dt_s } else { self.settle_time_s[i] };
+        self.ever_inside[i] |= alive & !outside;
+        self.was_outside[i] = if alive { outside } else { self.was_outside[i] };
+        self.sum_u2[i] = sel(self.sum_u2[i] + u * u, self.sum_u2[i]);
+        self.sum_abs_u[i] = sel(self.sum_abs_u[i] + u.abs(), self.sum_abs_u[i]);
+        self.saturated_steps[i] = count(saturated, self.saturated_steps[i]);
+        self.steps[i] = sel(self.steps[i] + 1.0, self.steps[i]);
+    }
+
+    /// `Vehicle::advance` of lane `i` from `p`, `c` with the applied command
+    /// `u` and the wind `w`, selected on `alive`; its series branch (the
+    /// group is built only when |h| ≤ (largest applied u)·dt/v < 0.1, where
+    /// the scalar takes it every step: `LineLanes::new`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn advance(&mut self, i: usize, alive: bool, s: &Setup, p: Vec2, c: Vec2, w: Vec2, u: f64) {
+        let (dt, v) = (s.dt_s, s.airspeed_mps);
+        let h = u * (dt / v);
+        let h2 = h * h;
+        let sinc = 1.0 + h2 * (-1.0 / 6.0 + h2 * (1.0 / 120.0 + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0))));
+        let versc =
+            h * (0.5 + h2 * (-1.0 / 24.0 + h2 * (1.0 / 720.0 + h2 * (-1.0 / 40_320.0 + h2 * (1.0 / 3_628_800.0)))));
+        let cos_h = 1.0 - h * versc;
+        let sin_h = h * sinc;
+        let cp = c.perp();
+        let p1 = p + ((c * sinc + cp * versc) * (v * dt) + w * dt);
+        let rotated = c * cos_h + cp * sin_h;
+        let kn = 0.5 * (3.0 - rotated.norm_squared());
+        let c1 = rotated * kn;
+        let sel = |new: f64, old: f64| if alive { new } else { old };
+        self.px[i] = sel(p1.x, p.x);
+        self.py[i] = sel(p1.y, p.y);
+        self.hx[i] = sel(c1.x, c.x);
+        self.hy[i] = sel(c1.y, c.y);
+        let psi = self.psi[i];
+        self.psi[i] = sel(psi + h, psi);
+        self.active[i] = alive;
     }
 
     /// Hands each lane's observer its final state, as `Lane::record_final`
@@ -346,6 +457,8 @@ impl<const W: usize> Group<W> {
                 Some(g) => mean + g.direction * gust,
                 None => mean,
             };
+            // The final state's turbulence sample (the series has it: K + 1 samples).
+            let w = if self.has_turbulence[i] { w + self.turbulence[i][self.steps[i] as usize] } else { w };
             let vg = c * v + w;
             let r = p - origin;
             let along = tangent.dot(r);
@@ -512,7 +625,22 @@ impl Seen {
 pub(crate) fn fly<L: LaneLaw, O: Observer, const W: usize>(
     s: &Setup,
     law: &L,
-    trials: &[LineTrial; W],
+    trials: &[LineTrial<'_>; W],
+    observers: &mut [O; W],
+) -> [TrialMetrics; W] {
+    if s.roll.is_some() {
+        fly_with::<L, O, W, true>(s, law, trials, observers)
+    } else {
+        fly_with::<L, O, W, false>(s, law, trials, observers)
+    }
+}
+
+/// [`fly`] with the roll-lag plant (`ROLL`) or without, decided per campaign.
+#[inline(always)]
+fn fly_with<L: LaneLaw, O: Observer, const W: usize, const ROLL: bool>(
+    s: &Setup,
+    law: &L,
+    trials: &[LineTrial<'_>; W],
     observers: &mut [O; W],
 ) -> [TrialMetrics; W] {
     let mut g = Group::new(trials);
@@ -520,7 +648,7 @@ pub(crate) fn fly<L: LaneLaw, O: Observer, const W: usize>(
         // `NoRecord`: no sample is kept (the branch is decided at compile time).
         let mut unused = SeenLanes::EMPTY;
         for k in 0..s.steps {
-            g.step::<L, false>(k, s, law, &mut unused);
+            g.step::<L, false, ROLL>(k, s, law, &mut unused);
             if !g.any_active() {
                 break;
             }
@@ -535,7 +663,7 @@ pub(crate) fn fly<L: LaneLaw, O: Observer, const W: usize>(
         let mut n = 0;
         let mut flying = true;
         while n < CHUNK && k < s.steps && flying {
-            g.step::<L, true>(k, s, law, &mut seen[n]);
+            g.step::<L, true, ROLL>(k, s, law, &mut seen[n]);
             n += 1;
             k += 1;
             flying = g.any_active();

@@ -17,15 +17,18 @@
 //! Scope: AOGL (`aogl.rs`), NLGL (`nlgl.rs`), LQR (`lqr.rs`), carrot
 //! (`carrot.rs`), PLOS (`plos.rs`) and the vector field (`vector_field.rs`)
 //! on a [`Line`], constant wind per trial plus an optional
-//! 1 − cos gust, the paper vehicle (no roll or airspeed dynamics), perfect
-//! navigation; an observer per lane (`LineLanes::fly_observed`: requirement
-//! monitors) sees the scalar loop's samples. The campaign runner flies every flight of that
+//! 1 − cos gust and optional Dryden turbulence (a precomputed series per
+//! trial, [`LineTrial::turbulence`]), the paper vehicle with or without the
+//! roll-lag plant (no airspeed dynamics), perfect navigation; an observer
+//! per lane (`LineLanes::fly_observed`: requirement monitors) sees the
+//! scalar loop's samples. The campaign runner flies every flight of that
 //! kind here and everything else in the scalar loop (`simulate.rs`,
 //! `crosswind_campaign::lane_path`). Every lane does exactly the scalar
 //! loop's operations — the heading's unit vector is libm's, computed once
 //! per trial, the gust's cosine is `vmath::cos` in both, and so are the
 //! angle laws' arctangents (`vmath::atan`, `vmath::atan2`; their `wrap_pi`
-//! is `vmath::wrap_pi_bounded` here, the same bits) — so a trial's
+//! is `vmath::wrap_pi_bounded` here, the same bits), and the roll plant's
+//! atan and tan (`vmath` in `Vehicle::roll_response` too) — so a trial's
 //! metrics are the same bits here (alone, W = 1, or in any lane of any
 //! group, on any instruction set) and in [`crate::simulate()`] (tested).
 
@@ -55,35 +58,44 @@ pub use vector_field::VectorFieldLanes;
 use crate::metrics::TrialMetrics;
 use crate::record::{NoRecord, Observer};
 use crate::simulate::{InitialState, SimConfig};
-use crate::vehicle::VehicleParams;
+use crate::vehicle::{G_MPS2, VehicleParams};
 use crate::wind::OneMinusCosineGust;
 use crosswind_core::{Line, Vec2};
-use group::Setup;
+use group::{RollSetup, Setup};
 use thiserror::Error;
 
 /// One trial of the lane workload.
+///
+/// `Copy`: the turbulence is borrowed, so that the trials of a block share
+/// the series that the block computed once for every law.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LineTrial {
+pub struct LineTrial<'a> {
     pub initial: InitialState,
     /// The steady wind (as `ConstantWind::wind_mps`), m/s.
     pub wind_mps: Vec2,
     /// An optional discrete gust on top of it (as `SteadyWithGusts`).
     pub gust: Option<OneMinusCosineGust>,
+    /// Optional Dryden turbulence on top of both (as `TrialWind`): the
+    /// velocity at every step and at the final state, sample k at t = k·dt,
+    /// at least K + 1 samples for K steps (`DrydenTurbulence::velocity_series`).
+    pub turbulence: Option<&'a [Vec2]>,
 }
 
 /// Why a set of trials cannot run in the lanes.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum LaneError {
-    #[error("the lane groups model the paper vehicle only (no roll or airspeed dynamics)")]
+    #[error("the lane groups do not model airspeed dynamics")]
     VehicleDynamics,
     #[error(
-        "the turn per step u_max·dt/v = {0} rad reaches 0.1, where the arc needs sin and cos (the scalar loop handles it)"
+        "the turn per step (largest applied u)·dt/v = {0} rad reaches 0.1, where the arc needs sin and cos (the scalar loop handles it)"
     )]
     TurnPerStep(f64),
     #[error("this CPU does not run the {} copy of the lane loop", .0.name())]
     IsaUnavailable(Isa),
     #[error("the law's lane form does not give the scalar bits on a line at {0} rad (the scalar loop handles it)")]
     LineAngle(f64),
+    #[error("a turbulence series of {len} samples is shorter than the trial's {steps} steps and its final state")]
+    TurbulenceSeries { len: usize, steps: u64 },
 }
 
 /// The group-wide set-up of line trials in the lanes, checked once: the
@@ -94,23 +106,51 @@ pub struct LineLanes {
     setup: Setup,
 }
 
+/// Relative slack on the largest applied lateral acceleration of the roll
+/// plant in the turn-per-step check: the bank reaches its bound only to
+/// within rounding (a few dozen ulps through the lag's fixed point, and
+/// vmath's atan and tan are ≤ 1 ulp from libm's), far below 10⁻⁶.
+const ROLL_TURN_SLACK: f64 = 1e-6;
+
 impl LineLanes {
-    /// Refuses what the lanes do not model (roll or airspeed dynamics, a
-    /// turn per step where the arc needs sin and cos) and an instruction set
-    /// this CPU lacks.
+    /// Refuses what the lanes do not model (airspeed dynamics, a turn per
+    /// step where the arc needs sin and cos) and an instruction set this CPU
+    /// lacks. With the roll-lag plant the turn is g·tan φ̄/v, and the
+    /// step's mean bank φ̄ lies between the banks commanded so far (a convex
+    /// combination of them, from level), each within ±min(φ_max,
+    /// atan(u_max/g)): the largest applied u is g·tan of that bound, u_max
+    /// itself (to rounding) without a bank limit.
     pub fn new(isa: Isa, config: &SimConfig, vehicle: VehicleParams, line: &Line) -> Result<Self, LaneError> {
-        if vehicle.roll().is_some() || vehicle.airspeed_dynamics().is_some() {
+        if vehicle.airspeed_dynamics().is_some() {
             return Err(LaneError::VehicleDynamics);
         }
-        let turn = vehicle.u_max_mps2() * (config.dt_s() / vehicle.airspeed_mps());
-        // `Vehicle::advance` uses its series for |h| < 0.1, and |h| ≤ u_max·dt/v
-        // for every clipped command.
+        let largest_u = match vehicle.roll() {
+            None => vehicle.u_max_mps2(),
+            Some(r) => {
+                let bank = (vehicle.u_max_mps2() / G_MPS2).atan();
+                let bank = r.bank_limit_rad.map_or(bank, |l| bank.min(l));
+                G_MPS2 * bank.tan() * (1.0 + ROLL_TURN_SLACK)
+            }
+        };
+        let turn = largest_u * (config.dt_s() / vehicle.airspeed_mps());
+        // `Vehicle::advance` uses its series for |h| < 0.1, and |h| ≤
+        // largest_u·dt/v for every applied command.
         if turn >= 0.1 || turn.is_nan() {
             return Err(LaneError::TurnPerStep(turn));
         }
         if !isa.available() {
             return Err(LaneError::IsaUnavailable(isa));
         }
+        let roll = vehicle.roll().map(|r| {
+            let lag = r.lag_weights(config.dt_s());
+            RollSetup {
+                // ±∞: the clamp is the identity (the command is never NaN).
+                bank_limit_rad: r.bank_limit_rad.unwrap_or(f64::INFINITY),
+                lag: lag.is_some(),
+                decay: lag.map_or(0.0, |l| l.0),
+                mean_weight: lag.map_or(0.0, |l| l.1),
+            }
+        });
         let setup = Setup {
             line: *line,
             dt_s: config.dt_s(),
@@ -119,6 +159,7 @@ impl LineLanes {
             divergence_limit_m: config.divergence_limit_m(),
             airspeed_mps: vehicle.airspeed_mps(),
             u_max_mps2: vehicle.u_max_mps2(),
+            roll,
         };
         Ok(Self { isa, setup })
     }
@@ -128,10 +169,16 @@ impl LineLanes {
         self.isa
     }
 
+    /// The trial's steps: a turbulence series has one sample more (the final state's).
+    pub fn steps(&self) -> u64 {
+        self.setup.steps
+    }
+
     /// Flies one group of W trials of `law` to the end.
     ///
-    /// Panics when `law.supports_line` refuses the line (the caller checks).
-    pub fn fly<L: LaneLaw, const W: usize>(&self, law: &L, trials: &[LineTrial; W]) -> [TrialMetrics; W] {
+    /// Panics when `law.supports_line` refuses the line (the caller checks)
+    /// or a turbulence series has fewer than [`Self::steps`] + 1 samples.
+    pub fn fly<L: LaneLaw, const W: usize>(&self, law: &L, trials: &[LineTrial<'_>; W]) -> [TrialMetrics; W] {
         self.fly_observed(law, trials, &mut [NoRecord; W])
     }
 
@@ -141,11 +188,16 @@ impl LineLanes {
     pub fn fly_observed<L: LaneLaw, O: Observer, const W: usize>(
         &self,
         law: &L,
-        trials: &[LineTrial; W],
+        trials: &[LineTrial<'_>; W],
         observers: &mut [O; W],
     ) -> [TrialMetrics; W] {
         const { assert!(W > 0, "a lane group has at least one lane") };
         assert!(law.supports_line(&self.setup.line), "the lane law does not support this line");
+        for t in trials {
+            if let Some(s) = t.turbulence {
+                assert!(s.len() as u64 > self.setup.steps, "a turbulence series covers every step and the final state");
+            }
+        }
         dispatch::fly_group(self.isa, &self.setup, law, trials, observers)
     }
 }
@@ -159,15 +211,20 @@ pub fn simulate_line_trials<L: LaneLaw, const W: usize>(
     vehicle: VehicleParams,
     line: &Line,
     law: &L,
-    trials: &[LineTrial],
+    trials: &[LineTrial<'_>],
 ) -> Result<Vec<TrialMetrics>, LaneError> {
     let lanes = LineLanes::new(isa, config, vehicle, line)?;
     if !law.supports_line(line) {
         return Err(LaneError::LineAngle(line.angle_rad()));
     }
+    if let Some(len) =
+        trials.iter().filter_map(|t| t.turbulence.map(<[Vec2]>::len)).find(|&n| (n as u64) <= lanes.steps())
+    {
+        return Err(LaneError::TurbulenceSeries { len, steps: lanes.steps() });
+    }
     let mut out = Vec::with_capacity(trials.len());
     for chunk in trials.chunks(W) {
-        let group: [LineTrial; W] = std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]));
+        let group: [LineTrial<'_>; W] = std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]));
         out.extend_from_slice(&lanes.fly::<L, W>(law, &group)[..chunk.len()]);
     }
     Ok(out)

@@ -1,9 +1,13 @@
 //! The lanes hand an observer exactly the samples the scalar loop hands it.
 
 use super::*;
+use crate::noise::SplitMixGaussian;
 use crate::record::{Observer, Sample};
 use crate::simulate::simulate;
-use crate::wind::{ConstantWind, GustShape, SteadyWithGusts};
+use crate::vehicle::RollDynamics;
+use crate::wind::{
+    ConstantWind, DrydenParams, DrydenTurbulence, GustShape, MeanWind, Severity, SteadyWithGusts, TrialWind,
+};
 use crosswind_core::guidance::{Aogl, Carrot, Nlgl};
 use crosswind_core::{GuidanceLaw, Path};
 use std::f64::consts::{FRAC_PI_4, TAU};
@@ -54,7 +58,7 @@ fn line() -> Line {
 
 /// 20 trials: calm, gusty (pulse and ramp-hold, some gusts still blowing at
 /// the end), and two that diverge under the 60 m limit.
-fn trials() -> Vec<LineTrial> {
+fn trials() -> Vec<LineTrial<'static>> {
     (0..20)
         .map(|k| {
             let a = k as f64;
@@ -74,6 +78,7 @@ fn trials() -> Vec<LineTrial> {
                 initial: InitialState { position_m, heading_rad },
                 wind_mps: ConstantWind::towards(0.6 * a, TAU * a / 20.0).wind_mps,
                 gust,
+                turbulence: None,
             }
         })
         .collect()
@@ -131,4 +136,61 @@ fn observers_see_the_scalar_loops_samples_bit_for_bit() {
     check("aogl", Aogl::default(), AoglLanes::new(&Aogl::default()));
     check("nlgl", Nlgl::default(), NlglLanes::new(&Nlgl::default()));
     check("carrot", Carrot::default(), CarrotLanes::new(&Carrot::default()));
+}
+
+/// `check` with turbulence-line's roll-lag plant and Dryden turbulence on
+/// every trial (the scalar loop's `TrialWind`, the lanes' series): the same
+/// samples, the final one's wind with the series' last sample.
+fn check_rolling_turbulent<G: GuidanceLaw + Clone, L: LaneLaw>(name: &str, scalar_law: G, lane_law: L) {
+    let cfg = SimConfig::new(0.01, 20.0, 4.0).unwrap().with_divergence_limit(60.0).unwrap();
+    let roll = RollDynamics { time_constant_s: 0.5, bank_limit_rad: Some(35f64.to_radians()) };
+    let vehicle = VehicleParams::paper().with_roll(roll).unwrap();
+    let base = trials();
+    let models: Vec<DrydenTurbulence<SplitMixGaussian>> = base
+        .iter()
+        .enumerate()
+        .map(|(k, x)| {
+            let p = DrydenParams::low_altitude(100.0, Severity::Severe.w20_mps(), 25.0);
+            let (u, v) = (SplitMixGaussian::new(2 * k as u64 + 7), SplitMixGaussian::new(2 * k as u64 + 8));
+            DrydenTurbulence::new(p, cfg.dt_s(), x.wind_mps.angle(), u, v).unwrap()
+        })
+        .collect();
+    let series: Vec<Vec<Vec2>> = models.iter().map(|m| m.clone().velocity_series(cfg.dt_s(), cfg.steps())).collect();
+    let t: Vec<LineTrial> = base.iter().zip(&series).map(|(x, s)| LineTrial { turbulence: Some(s), ..*x }).collect();
+    let lanes = LineLanes::new(Isa::detect(), &cfg, vehicle, &line()).unwrap();
+    let mut diverged = 0;
+    for (c, chunk) in t.chunks(16).enumerate() {
+        let group: [LineTrial; 16] = std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]));
+        let mut recs: [Recorder; 16] = Default::default();
+        let m = lanes.fly_observed(&lane_law, &group, &mut recs);
+        for (i, trial) in chunk.iter().enumerate() {
+            let mut wind = TrialWind::new(
+                MeanWind::Steady(trial.wind_mps),
+                trial.gust.into_iter().collect(),
+                Some(models[16 * c + i].clone()),
+                None,
+            );
+            let mut rec = Recorder::default();
+            let want_m = simulate(
+                &cfg,
+                vehicle,
+                &Path::Line(line()),
+                &mut scalar_law.clone(),
+                &mut wind,
+                trial.initial,
+                &mut rec,
+            );
+            assert_eq!(m[i].bits(), want_m.bits(), "{name}: metrics of lane {i}");
+            assert_eq!(recs[i].0.len(), rec.0.len(), "{name}: samples of lane {i}");
+            assert_eq!(recs[i], rec, "{name}: lane {i}");
+            diverged += (want_m.status == crate::metrics::TrialStatus::Diverged) as usize;
+        }
+    }
+    assert!(diverged > 0, "{name}: the set holds diverging trials");
+}
+
+#[test]
+fn observers_see_the_scalar_loops_samples_with_roll_lag_and_turbulence() {
+    check_rolling_turbulent("aogl", Aogl::default(), AoglLanes::new(&Aogl::default()));
+    check_rolling_turbulent("nlgl", Nlgl::default(), NlglLanes::new(&Nlgl::default()));
 }

@@ -1,9 +1,11 @@
 use super::*;
 use crate::metrics::{METRICS, MetricValue, TrialStatus};
+use crate::noise::SplitMixGaussian;
 use crate::record::NoRecord;
 use crate::simulate::simulate;
-use crate::vehicle::RollDynamics;
+use crate::vehicle::{AirspeedCommand, AirspeedDynamics, RollDynamics};
 use crate::wind::{ConstantWind, GustShape, SteadyWithGusts};
+use crate::wind::{DrydenParams, DrydenTurbulence, MeanWind, Severity, TrialWind, WindModel};
 use crosswind_core::guidance::{Aogl, Carrot, Lqr, Nlgl, Plos, PlosGains, Q11Form, SpeedReference, VectorField};
 use crosswind_core::{GuidanceInput, GuidanceLaw, Path, PathGeometry};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
@@ -27,7 +29,7 @@ fn line() -> Line {
 /// The README workload: wind U[0, 0.5v] towards any direction, the vehicle
 /// up to 50 m off the line with a heading error of up to ±60°; every
 /// `gust_every`-th trial (0: none) also meets a 1 − cos gust.
-fn trials(n: usize, seed: u64, gust_every: usize) -> Vec<LineTrial> {
+fn trials(n: usize, seed: u64, gust_every: usize) -> Vec<LineTrial<'static>> {
     let mut u = Uniform(seed);
     (0..n)
         .map(|k| {
@@ -46,6 +48,7 @@ fn trials(n: usize, seed: u64, gust_every: usize) -> Vec<LineTrial> {
                 initial: InitialState { position_m: Vec2::from_angle(3.0 * FRAC_PI_4) * offset, heading_rad: heading },
                 wind_mps: ConstantWind::towards(speed, dir).wind_mps,
                 gust,
+                turbulence: None,
             }
         })
         .collect()
@@ -80,7 +83,7 @@ fn bits(m: &[TrialMetrics]) -> Vec<Vec<u64>> {
 
 /// 21 trials (two full groups of 8 and a padded one of 5), a third with
 /// gusts, some diverging under a 60 m limit.
-fn mixed() -> (SimConfig, Vec<LineTrial>) {
+fn mixed() -> (SimConfig, Vec<LineTrial<'static>>) {
     let cfg = config().with_divergence_limit(60.0).unwrap();
     let mut t = trials(21, 7, 3);
     // Flying away from the line at 90° off its direction: diverges.
@@ -209,8 +212,40 @@ fn unsupported_setups_are_refused() {
     let t = trials(3, 1, 0);
     let law = AoglLanes::new(&Aogl::default());
     let roll = VehicleParams::paper().with_roll(RollDynamics { time_constant_s: 0.5, bank_limit_rad: None }).unwrap();
-    let r = simulate_line_trials::<_, 4>(Isa::Baseline, &config(), roll, &line(), &law, &t);
+    let airspeed = roll
+        .with_airspeed_dynamics(AirspeedDynamics {
+            time_constant_s: 1.0,
+            min_mps: 20.0,
+            max_mps: 30.0,
+            command: AirspeedCommand::Law,
+        })
+        .unwrap();
+    let r = simulate_line_trials::<_, 4>(Isa::Baseline, &config(), airspeed, &line(), &law, &t);
     assert_eq!(r, Err(LaneError::VehicleDynamics));
+    // The roll plant alone is taken; with no bank limit its largest applied
+    // u is u_max (to rounding), so dt = 0.3 s (h up to 0.1 rad) is refused.
+    assert!(simulate_line_trials::<_, 4>(Isa::Baseline, &config(), roll, &line(), &law, &t).is_ok());
+    let r =
+        simulate_line_trials::<_, 4>(Isa::Baseline, &SimConfig::new(0.3, 60.0, 4.0).unwrap(), roll, &line(), &law, &t);
+    assert!(matches!(r, Err(LaneError::TurnPerStep(h)) if (h - 0.1).abs() < 1e-6), "{r:?}");
+    // With a 35° bank limit the same step turns at most g·tan 35°·0.3/25 < 0.1 rad.
+    let limited = VehicleParams::paper().with_roll(campaign_roll()).unwrap();
+    assert!(
+        simulate_line_trials::<_, 4>(
+            Isa::Baseline,
+            &SimConfig::new(0.3, 60.0, 4.0).unwrap(),
+            limited,
+            &line(),
+            &law,
+            &t
+        )
+        .is_ok()
+    );
+    // A turbulence series shorter than the trial.
+    let short = vec![Vec2::ZERO; 10];
+    let tt: Vec<LineTrial> = t.iter().map(|x| LineTrial { turbulence: Some(&short), ..*x }).collect();
+    let r = simulate_line_trials::<_, 4>(Isa::Baseline, &config(), VehicleParams::paper(), &line(), &law, &tt);
+    assert_eq!(r, Err(LaneError::TurbulenceSeries { len: 10, steps: 6000 }));
     // dt = 0.5 s: h up to 8.33·0.5/25 = 0.167 rad per step.
     let coarse = SimConfig::new(0.5, 60.0, 4.0).unwrap();
     let r = simulate_line_trials::<_, 4>(Isa::Baseline, &coarse, VehicleParams::paper(), &line(), &law, &t);
@@ -416,4 +451,209 @@ fn the_vector_field_lanes_refuse_a_line_at_a_huge_angle() {
     // The other lane laws take any line.
     assert!(CarrotLanes::new(&Carrot::default()).supports_line(&far));
     assert!(PlosLanes::new(&Plos::default()).supports_line(&far));
+}
+
+/// turbulence-line's roll plant (Stastny's test bed: τ_φ = 0.5 s, 35°).
+fn campaign_roll() -> RollDynamics {
+    RollDynamics { time_constant_s: 0.5, bank_limit_rad: Some(35f64.to_radians()) }
+}
+
+/// Trial `k`'s Dryden turbulence at 100 m, moderate and severe in turn,
+/// its u axis along the mean wind (as the campaign builds it).
+fn dryden(k: usize, wind: Vec2, cfg: &SimConfig) -> DrydenTurbulence<SplitMixGaussian> {
+    let severity = [Severity::Moderate, Severity::Severe][k % 2];
+    let p = DrydenParams::low_altitude(100.0, severity.w20_mps(), 25.0);
+    let (u, v) = (SplitMixGaussian::new(2 * k as u64 + 1), SplitMixGaussian::new(2 * k as u64 + 2));
+    DrydenTurbulence::new(p, cfg.dt_s(), wind.angle(), u, v).unwrap()
+}
+
+/// The scalar loop on one trial with the campaign's full wind model
+/// (`TrialWind`: mean, the gust, the turbulence) and `vehicle`.
+fn scalar_trial<L: GuidanceLaw>(
+    cfg: &SimConfig,
+    vehicle: VehicleParams,
+    mut law: L,
+    t: &LineTrial,
+    turbulence: Option<DrydenTurbulence<SplitMixGaussian>>,
+) -> TrialMetrics {
+    let mut w = TrialWind::new(MeanWind::Steady(t.wind_mps), t.gust.into_iter().collect(), turbulence, None);
+    simulate(cfg, vehicle, &Path::Line(line()), &mut law, &mut w, t.initial, &mut NoRecord)
+}
+
+/// `law` on `t` (with trial k's turbulence where `turbulent`) for `vehicle`:
+/// the lanes at W = 1, 8 and 16 on every available instruction set equal
+/// the scalar loop, bit for bit. Returns the scalar metrics.
+fn lanes_equal_scalar_with<G: GuidanceLaw + Clone, S: LaneLaw>(
+    name: &str,
+    cfg: &SimConfig,
+    vehicle: VehicleParams,
+    scalar_law: &G,
+    lane_law: &S,
+    base: &[LineTrial],
+    turbulent: bool,
+) -> Vec<TrialMetrics> {
+    let models: Vec<Option<DrydenTurbulence<SplitMixGaussian>>> =
+        base.iter().enumerate().map(|(k, x)| turbulent.then(|| dryden(k, x.wind_mps, cfg))).collect();
+    let series: Vec<Option<Vec<Vec2>>> =
+        models.iter().map(|m| m.clone().map(|mut m| m.velocity_series(cfg.dt_s(), cfg.steps()))).collect();
+    let t: Vec<LineTrial> =
+        base.iter().zip(&series).map(|(x, s)| LineTrial { turbulence: s.as_deref(), ..*x }).collect();
+    let want: Vec<TrialMetrics> =
+        t.iter().zip(&models).map(|(x, m)| scalar_trial(cfg, vehicle, scalar_law.clone(), x, m.clone())).collect();
+    let want_bits = bits(&want);
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        for (w, got) in [
+            (1, simulate_line_trials::<_, 1>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
+            (8, simulate_line_trials::<_, 8>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
+            (16, simulate_line_trials::<_, 16>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
+        ] {
+            let differ = bits(&got).iter().zip(&want_bits).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "{name} on {isa:?}, W = {w}: {differ} of {} trials differ", t.len());
+        }
+    }
+    want
+}
+
+#[test]
+fn roll_lag_and_turbulence_are_the_scalar_loops_bits_over_a_thousand_trials() {
+    let cfg = config();
+    let rolling = VehicleParams::paper().with_roll(campaign_roll()).unwrap();
+    let calm = trials(1000, 41, 0);
+    let gusty = trials(1000, 42, 1);
+    let aogl = Aogl::default();
+    let nlgl = Nlgl::default();
+    let mut flown = vec![];
+    for (what, vehicle, t, turbulent) in [
+        ("roll", rolling, &calm, false),
+        ("roll + gusts", rolling, &gusty, false),
+        ("turbulence", VehicleParams::paper(), &calm, true),
+        ("turbulence + gusts", VehicleParams::paper(), &gusty, true),
+        ("roll + turbulence", rolling, &calm, true),
+        ("roll + turbulence + gusts", rolling, &gusty, true),
+    ] {
+        let a = lanes_equal_scalar_with(
+            &format!("aogl, {what}"),
+            &cfg,
+            vehicle,
+            &aogl,
+            &AoglLanes::new(&aogl),
+            t,
+            turbulent,
+        );
+        let n = lanes_equal_scalar_with(
+            &format!("nlgl, {what}"),
+            &cfg,
+            vehicle,
+            &nlgl,
+            &NlglLanes::new(&nlgl),
+            t,
+            turbulent,
+        );
+        flown.push((what, a, n));
+    }
+    // Not vacuous: the roll plant and the turbulence change every flight.
+    let paper_calm =
+        lanes_equal_scalar_with("aogl", &cfg, VehicleParams::paper(), &aogl, &AoglLanes::new(&aogl), &calm, false);
+    for (what, a, _) in &flown {
+        if !what.contains("gusts") {
+            let moved = a.iter().zip(&paper_calm).filter(|(x, y)| x.effort_u2 != y.effort_u2).count();
+            assert!(moved > 990, "{what}: {moved} of 1000 trials moved");
+        }
+    }
+    // The roll plant saturates the bank in some trials (the clamp is reached).
+    assert!(flown[0].1.iter().any(|m| m.saturated_fraction > 0.0));
+}
+
+#[test]
+fn roll_variants_and_divergence_are_the_scalar_loops_bits() {
+    // τ = 0 (the bank is the command), no bank limit, a short lag, with
+    // divergences (the 60 m limit of `mixed`) and turbulence.
+    let (cfg, t) = mixed();
+    let aogl = Aogl::default();
+    let nlgl = Nlgl::default();
+    for roll in [
+        RollDynamics { time_constant_s: 0.0, bank_limit_rad: None },
+        RollDynamics { time_constant_s: 0.0, bank_limit_rad: Some(0.2) },
+        RollDynamics { time_constant_s: 0.5, bank_limit_rad: None },
+        RollDynamics { time_constant_s: 0.003, bank_limit_rad: Some(1.5) },
+        RollDynamics { time_constant_s: 2.0, bank_limit_rad: Some(1e-3) },
+    ] {
+        let vehicle = VehicleParams::paper().with_roll(roll).unwrap();
+        for turbulent in [false, true] {
+            let name = format!("{roll:?}, turbulence {turbulent}");
+            let a = lanes_equal_scalar_with(&name, &cfg, vehicle, &aogl, &AoglLanes::new(&aogl), &t, turbulent);
+            lanes_equal_scalar_with(&name, &cfg, vehicle, &nlgl, &NlglLanes::new(&nlgl), &t, turbulent);
+            assert!(a.iter().any(|m| m.status == TrialStatus::Diverged), "{name}");
+        }
+    }
+}
+
+#[test]
+fn the_turbulence_series_is_what_the_trial_wind_adds_at_every_step_and_the_final_state() {
+    let cfg = SimConfig::new(0.01, 30.0, 4.0).unwrap();
+    let mean = Vec2::new(3.0, -4.0);
+    let mut turbulence = dryden(1, mean, &cfg);
+    let series = turbulence.velocity_series(cfg.dt_s(), cfg.steps());
+    assert_eq!(series.len() as u64, cfg.steps() + 1);
+    let mut w: TrialWind<SplitMixGaussian> = TrialWind::new(MeanWind::Steady(mean), vec![], Some(turbulence), None);
+    assert_eq!(w.turbulence_series(&cfg).as_deref(), Some(&series[..]));
+    w.reset();
+    for (k, s) in series.iter().enumerate() {
+        let got = w.wind_mps(k as f64 * cfg.dt_s(), Vec2::ZERO);
+        assert_eq!(got, mean + *s, "step {k}");
+    }
+}
+
+/// A law that always asks for the same command, as a lane law and as a
+/// scalar one.
+#[derive(Debug, Clone, Copy)]
+struct Constant(f64);
+impl LaneLaw for Constant {
+    fn command(&self, _x: &LaneInput) -> f64 {
+        self.0
+    }
+}
+impl GuidanceLaw for Constant {
+    fn name(&self) -> &'static str {
+        "constant"
+    }
+    fn command(&mut self, _input: &GuidanceInput<'_>) -> f64 {
+        self.0
+    }
+}
+
+#[test]
+fn awkward_commands_through_the_roll_plant_are_the_scalar_bits() {
+    // NaN (clipped to −u_max), ±∞, ±0, subnormal, tiny, exactly ±u_max and
+    // just beyond, through the clamp (35° and 1e-3 rad), no limit and τ = 0.
+    let cfg = SimConfig::new(0.01, 5.0, 4.0).unwrap();
+    let umax = VehicleParams::paper().u_max_mps2();
+    let commands = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        0.0,
+        -0.0,
+        1e-310,
+        -5e-324,
+        1e-12,
+        umax,
+        -umax,
+        umax * (1.0 + f64::EPSILON),
+        3.7,
+        -1e300,
+    ];
+    let t = trials(3, 5, 0);
+    for roll in [
+        campaign_roll(),
+        RollDynamics { time_constant_s: 0.5, bank_limit_rad: Some(1e-3) },
+        RollDynamics { time_constant_s: 0.5, bank_limit_rad: None },
+        RollDynamics { time_constant_s: 0.0, bank_limit_rad: None },
+    ] {
+        let vehicle = VehicleParams::paper().with_roll(roll).unwrap();
+        for &c in &commands {
+            let name = format!("u = {c:e}, {roll:?}");
+            lanes_equal_scalar_with(&name, &cfg, vehicle, &Constant(c), &Constant(c), &t, true);
+        }
+    }
 }

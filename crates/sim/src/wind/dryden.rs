@@ -305,6 +305,19 @@ impl<G: GaussianSource + Clone> DrydenTurbulence<G> {
         let (u, v) = self.components_mps(time_s);
         self.along * u + self.along.perp() * v
     }
+
+    /// The history a trial's step loop reads, precomputed: sample k is
+    /// [`Self::velocity_mps`] at t = k·`dt_s` (the step loop's time, the
+    /// same product), for k = 0 ..= `steps` (the last: the final state's,
+    /// which an observer sees). The turbulence is a function of time only,
+    /// so one series serves every law of the trial (the SIMD lane groups,
+    /// `crate::lanes`). Starts from and leaves the model reset.
+    pub fn velocity_series(&mut self, dt_s: f64, steps: u64) -> Vec<Vec2> {
+        self.reset();
+        let series = (0..=steps).map(|k| self.velocity_mps(k as f64 * dt_s)).collect();
+        self.reset();
+        series
+    }
 }
 
 #[cfg(test)]

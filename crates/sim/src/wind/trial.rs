@@ -9,6 +9,7 @@ use super::WindModel;
 use super::dryden::DrydenTurbulence;
 use super::gust::OneMinusCosineGust;
 use crate::noise::GaussianSource;
+use crate::simulate::SimConfig;
 use crosswind_core::Vec2;
 
 /// The mean wind as a function of time (docs/modelling-choices.md M18).
@@ -107,6 +108,15 @@ impl<G> TrialWind<G> {
         estimate: Option<WindEstimateError>,
     ) -> Self {
         Self { mean, gusts, turbulence, estimate, lagged: None }
+    }
+}
+
+impl<G: GaussianSource + Clone> TrialWind<G> {
+    /// The turbulence this wind adds at every step of a trial flown with
+    /// `config` and at its final state ([`DrydenTurbulence::velocity_series`]),
+    /// `None` without turbulence; the model is left reset.
+    pub fn turbulence_series(&mut self, config: &SimConfig) -> Option<Vec<Vec2>> {
+        self.turbulence.as_mut().map(|t| t.velocity_series(config.dt_s(), config.steps()))
     }
 }
 
