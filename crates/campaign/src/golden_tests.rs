@@ -31,7 +31,7 @@ const CHANGED: &str = "the random streams changed: rand / rand_distr / ChaCha bu
                        If intended, bump output::TABLE_VERSION and re-record (README, 'Accepting an intended change')";
 
 /// The table version these values were recorded at.
-const RECORDED_AT_TABLE_VERSION: u32 = 3;
+const RECORDED_AT_TABLE_VERSION: u32 = 4;
 
 /// Compares `actual` with the recorded `golden` (f64 bit patterns) and, on a
 /// difference, fails with every new value in paste-ready form.
@@ -466,4 +466,4 @@ fn ci_smoke_table_hash() {
 }
 
 const GOLDEN_CI_SMOKE_VALUES: u64 = 0xD839_72E3_32CC_1E54;
-const GOLDEN_CI_SMOKE_BYTES: u64 = 0x16E0_5190_6FC8_11FA;
+const GOLDEN_CI_SMOKE_BYTES: u64 = 0x5471_B221_3060_45BB;

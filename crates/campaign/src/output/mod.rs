@@ -32,7 +32,7 @@ pub mod meta {
 /// an existing campaign's table — a new random stream, a changed model, a
 /// dependency bump that moves a draw — in the same commit as the re-recorded
 /// golden values of `golden_tests.rs` (README, "Accepting an intended change").
-pub const TABLE_VERSION: u32 = 3;
+pub const TABLE_VERSION: u32 = 4;
 
 /// crosswind's version, as written into every result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
