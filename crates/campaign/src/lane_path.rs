@@ -9,7 +9,7 @@
 //! - the course is a line (not an orbit, not a mission);
 //! - with requirements or without: a lane hands its trial's monitors the
 //!   samples the scalar loop hands them (`LineLanes::fly_observed`; the
-//!   monitors themselves run per lane, after each vectorised step); without
+//!   monitors themselves run per lane, a run of 32 steps at a time); without
 //!   named requirements the implicit band margin is read off the metrics, as
 //!   in the scalar path;
 //! - the vehicle has no airspeed dynamics (the roll-lag plant is modelled)
