@@ -371,7 +371,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
                 (wx[i], wy[i]) = (w.x, w.y);
                 alive_now[i] = alive;
             } else {
-                self.advance(i, alive, s, p, c, w, u);
+                self.advance::<RECORD>(i, alive, s, p, c, w, u);
             }
         }
         if ROLL {
@@ -379,7 +379,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             for i in 0..W {
                 let p = Vec2::new(self.px[i], self.py[i]);
                 let c = Vec2::new(self.hx[i], self.hy[i]);
-                self.advance(i, alive_now[i], s, p, c, Vec2::new(wx[i], wy[i]), G_MPS2 * tan[i]);
+                self.advance::<RECORD>(i, alive_now[i], s, p, c, Vec2::new(wx[i], wy[i]), G_MPS2 * tan[i]);
             }
         }
         if RECORD {
@@ -432,7 +432,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
     /// the scalar takes it every step: `LineLanes::new`).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn advance(&mut self, i: usize, alive: bool, s: &Setup, p: Vec2, c: Vec2, w: Vec2, u: f64) {
+    fn advance<const RECORD: bool>(&mut self, i: usize, alive: bool, s: &Setup, p: Vec2, c: Vec2, w: Vec2, u: f64) {
         let (dt, v) = (s.dt_s, s.airspeed_mps);
         let h = u * (dt / v);
         let h2 = h * h;
@@ -451,8 +451,11 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
         self.py[i] = sel(p1.y, p.y);
         self.hx[i] = sel(c1.x, c.x);
         self.hy[i] = sel(c1.y, c.y);
-        let psi = self.psi[i];
-        self.psi[i] = sel(psi + h, psi);
+        if RECORD {
+            // Only observers read ψ (`Sample::heading_rad`).
+            let psi = self.psi[i];
+            self.psi[i] = sel(psi + h, psi);
+        }
         self.active[i] = alive;
     }
 
