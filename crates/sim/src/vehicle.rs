@@ -168,22 +168,28 @@ pub struct Vehicle {
     pub state: VehicleState,
 }
 
+/// The series branch of [`arc_coefficients`], (sinc, versc, cos h, sin h)
+/// for |h| < 0.1: Taylor series in Horner form with reciprocal constants
+/// (no division in the step loop); the first omitted terms, h¹⁰/11! and
+/// h¹¹/12!, are below 1e-16 relative for |h| < 0.1. Also the lane groups'
+/// arc (`lanes/group.rs`), which take it at every step.
+#[inline(always)]
+pub(crate) fn arc_series(h: f64) -> (f64, f64, f64, f64) {
+    let h2 = h * h;
+    let sinc = 1.0 + h2 * (-1.0 / 6.0 + h2 * (1.0 / 120.0 + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0))));
+    let versc = h * (0.5 + h2 * (-1.0 / 24.0 + h2 * (1.0 / 720.0 + h2 * (-1.0 / 40_320.0 + h2 * (1.0 / 3_628_800.0)))));
+    let cos_h = 1.0 - h * versc;
+    let sin_h = h * sinc;
+    (sinc, versc, cos_h, sin_h)
+}
+
 /// `sin h / h` and `(1 − cos h) / h`, and `cos h`, `sin h`, with series for
 /// small `h` (exact to rounding for |h| < 0.1: the first omitted terms are
 /// below 1e-16 relative).
 #[inline]
 fn arc_coefficients(h: f64) -> (f64, f64, f64, f64) {
     if h.abs() < 0.1 {
-        // Taylor series in Horner form with reciprocal constants (no
-        // division in the step loop); the first omitted terms, h¹⁰/11! and
-        // h¹¹/12!, are below 1e-16 relative for |h| < 0.1.
-        let h2 = h * h;
-        let sinc = 1.0 + h2 * (-1.0 / 6.0 + h2 * (1.0 / 120.0 + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0))));
-        let versc =
-            h * (0.5 + h2 * (-1.0 / 24.0 + h2 * (1.0 / 720.0 + h2 * (-1.0 / 40_320.0 + h2 * (1.0 / 3_628_800.0)))));
-        let cos_h = 1.0 - h * versc;
-        let sin_h = h * sinc;
-        (sinc, versc, cos_h, sin_h)
+        arc_series(h)
     } else {
         let (s, c) = h.sin_cos();
         (s / h, (1.0 - c) / h, c, s)

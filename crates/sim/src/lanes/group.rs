@@ -93,6 +93,32 @@ pub(crate) struct RollSetup {
     pub mean_weight: f64,
 }
 
+impl Setup {
+    /// What a lane law reads at position `p` with heading `c` in the wind
+    /// `w` (`Line::locate`'s arithmetic, the ground velocity c·v + w): one
+    /// form for the step and the final sample.
+    #[inline(always)]
+    fn input(&self, p: Vec2, c: Vec2, w: Vec2) -> LaneInput {
+        let (origin, tangent) = (self.line.origin_m(), self.line.tangent());
+        let r = p - origin;
+        let along = tangent.dot(r);
+        LaneInput {
+            position_m: p,
+            closest_m: origin + tangent * along,
+            origin_m: origin,
+            line_angle_rad: self.line.angle_rad(),
+            tangent,
+            along_track_m: along,
+            cross_track_m: tangent.cross(r),
+            ground_velocity_mps: c * self.airspeed_mps + w,
+            wind_mps: w,
+            heading: c,
+            airspeed_mps: self.airspeed_mps,
+            dt_s: self.dt_s,
+        }
+    }
+}
+
 /// State and running metrics of W trials, one array per quantity.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Group<'a, S: Copy, const W: usize> {
@@ -297,11 +323,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
         let t = k as f64 * dt;
         let gust = if self.any_gust { self.gust_speed(t) } else { [0.0; W] };
         let (tx, ty) = self.turbulence_at(k);
-        let v = s.airspeed_mps;
         let umax = s.u_max_mps2;
-        let origin = s.line.origin_m();
-        let tangent = s.line.tangent();
-        let line_angle_rad = s.line.angle_rad();
         let roll =
             s.roll.unwrap_or(RollSetup { bank_limit_rad: f64::INFINITY, lag: false, decay: 0.0, mean_weight: 0.0 });
         if RECORD {
@@ -321,27 +343,9 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             // turbulence (`SteadyWithGusts` with one gust, `ConstantWind`
             // without either).
             let w = self.wind(i, gust[i], tx[i], ty[i]);
-            let vg = c * v + w;
-            // `Line::locate`
-            let r = p - origin;
-            let along = tangent.dot(r);
-            let closest = origin + tangent * along;
-            let d = tangent.cross(r);
+            let input = s.input(p, c, w);
+            let d = input.cross_track_m;
             let alive = self.active[i] & (d.abs() <= s.divergence_limit_m);
-            let input = LaneInput {
-                position_m: p,
-                closest_m: closest,
-                origin_m: origin,
-                line_angle_rad,
-                tangent,
-                along_track_m: along,
-                cross_track_m: d,
-                ground_velocity_mps: vg,
-                wind_mps: w,
-                heading: c,
-                airspeed_mps: v,
-                dt_s: dt,
-            };
             let mut state = self.law_state[i];
             let u_raw = law.command(&mut state, &input);
             self.law_state[i] = if alive { state } else { self.law_state[i] };
@@ -435,12 +439,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
     fn advance<const RECORD: bool>(&mut self, i: usize, alive: bool, s: &Setup, p: Vec2, c: Vec2, w: Vec2, u: f64) {
         let (dt, v) = (s.dt_s, s.airspeed_mps);
         let h = u * (dt / v);
-        let h2 = h * h;
-        let sinc = 1.0 + h2 * (-1.0 / 6.0 + h2 * (1.0 / 120.0 + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0))));
-        let versc =
-            h * (0.5 + h2 * (-1.0 / 24.0 + h2 * (1.0 / 720.0 + h2 * (-1.0 / 40_320.0 + h2 * (1.0 / 3_628_800.0)))));
-        let cos_h = 1.0 - h * versc;
-        let sin_h = h * sinc;
+        let (sinc, versc, cos_h, sin_h) = crate::vehicle::arc_series(h);
         let cp = c.perp();
         let p1 = p + ((c * sinc + cp * versc) * (v * dt) + w * dt);
         let rotated = c * cos_h + cp * sin_h;
@@ -465,7 +464,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
     /// at a time, with the scalar gust (the same bits as the lanes'
     /// `gust_speed`, which `OneMinusCosineGust::speed_mps` is written as).
     fn record_final<L: LaneLaw<State = S>, O: Observer>(&self, s: &Setup, law: &L, observers: &mut [O; W]) {
-        let (origin, tangent, v) = (s.line.origin_m(), s.line.tangent(), s.airspeed_mps);
+        let tangent = s.line.tangent();
         for i in 0..W {
             if !observers[i].enabled() {
                 continue;
@@ -473,32 +472,12 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             let t = self.steps[i] * s.dt_s;
             let p = Vec2::new(self.px[i], self.py[i]);
             let c = Vec2::new(self.hx[i], self.hy[i]);
-            let mean = Vec2::new(self.wx[i], self.wy[i]);
             let gust = self.gusts[i].map_or(0.0, |g| g.speed_mps(t));
-            let w = match self.gusts[i] {
-                Some(g) => mean + g.direction * gust,
-                None => mean,
-            };
             // The final state's turbulence sample (the series has it: K + 1 samples).
-            let w = if self.has_turbulence[i] { w + self.turbulence[i][self.steps[i] as usize] } else { w };
-            let vg = c * v + w;
-            let r = p - origin;
-            let along = tangent.dot(r);
-            let d = tangent.cross(r);
-            let input = LaneInput {
-                position_m: p,
-                closest_m: origin + tangent * along,
-                origin_m: origin,
-                line_angle_rad: s.line.angle_rad(),
-                tangent,
-                along_track_m: along,
-                cross_track_m: d,
-                ground_velocity_mps: vg,
-                wind_mps: w,
-                heading: c,
-                airspeed_mps: v,
-                dt_s: s.dt_s,
-            };
+            let turb = if self.has_turbulence[i] { self.turbulence[i][self.steps[i] as usize] } else { Vec2::ZERO };
+            let w = self.wind(i, gust, turb.x, turb.y);
+            let input = s.input(p, c, w);
+            let (vg, d) = (input.ground_velocity_mps, input.cross_track_m);
             // The lane's state as the last step left it; the copy is dropped
             // (the scalar loop's extra call changes no result either).
             let mut state = self.law_state[i];

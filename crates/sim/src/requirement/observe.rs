@@ -170,7 +170,10 @@ impl<'m, O: Observer, F: FnMut(&Sample) -> SignalSample> Monitored<'m, O, F> {
     pub fn inner(&self) -> &O {
         &self.inner
     }
+}
 
+impl<O, F> Monitored<'_, O, F> {
+    /// Hands the pending samples to the monitors.
     #[inline]
     fn flush(&mut self) {
         if self.filled > 0 {
@@ -186,11 +189,7 @@ impl<O, F> Drop for Monitored<'_, O, F> {
     fn drop(&mut self) {
         // A loop always ends with `record_final`, which hands everything
         // over; this keeps a caller that stops early from losing samples.
-        if self.filled > 0 {
-            for m in self.monitors.iter_mut() {
-                m.push_run(&self.pending[..self.filled]);
-            }
-        }
+        self.flush();
     }
 }
 
