@@ -301,8 +301,8 @@ const SAMPLE: &str = "wind_fraction = { dist = \"uniform\", min = 0.0, max = 0.4
 /// `summary.parquet` (and `requirements.parquet`) is the same bytes however it was computed: 1 or 2
 /// worker threads, polars on one thread or on every core, three shards
 /// merged, `crosswind summarize` on the run, or on the unmerged shards.
-/// 10 000 trials make three 4 096-trial waves (row groups), so a reduction
-/// that followed polars' threads or chunks would show here.
+/// 10 000 trials make three 4 096-trial waves, so a reduction that followed
+/// the workers' waves or polars' threads or chunks would show here.
 #[test]
 fn summary_bytes_do_not_depend_on_threads_shards_or_polars_threads() {
     let tmp = TempDir::new("summary-bytes");

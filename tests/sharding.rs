@@ -7,8 +7,8 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-/// Short trials of AOGL and NLGL; 5000 of them span more than one
-/// 4096-trial wave, so row groups are re-cut.
+/// Short trials of AOGL and NLGL (two laws: row groups of 16 384 trials,
+/// four 4 096-trial waves).
 fn campaign(trials: u64) -> String {
     line_campaign(
         "shards",
@@ -38,9 +38,16 @@ fn run_shards(file: &str, out: &Path, n: u64) {
 #[test]
 fn union_of_shards_equals_the_single_run() {
     let tmp = TempDir::new("shards");
-    let file = write_campaign(tmp.path(), &campaign(5000));
+    // 36 000 trials: three row groups (16 384, 16 384, 3 232 trials), which
+    // no shard boundary of 3 or 7 shards falls on, so the merge re-cuts them.
+    let file = write_campaign(tmp.path(), &campaign(36_000));
     let single = tmp.path().join("single");
     run_ok(&file, &single, &[]);
+    use polars::prelude::{ParquetReader, SerReader};
+    let meta =
+        ParquetReader::new(std::fs::File::open(single.join("trials.parquet")).unwrap()).get_metadata().unwrap().clone();
+    let rows: Vec<usize> = meta.row_groups.iter().map(|g| g.num_rows()).collect();
+    assert_eq!(rows, [32_768, 32_768, 6_464], "row groups of two laws' rows");
     for n in [1u64, 3, 7] {
         let out = tmp.path().join(format!("n{n}"));
         run_shards(&file, &out, n);

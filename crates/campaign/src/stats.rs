@@ -18,8 +18,13 @@
 //! - sums: exactly rounded (Shewchuk 1997), so that a mean does not depend on
 //!   the order in which the values arrive.
 //!
+//! Order statistics of a column too long to hold come from exact selection
+//! in passes ([`selection`]).
+//!
 //! Everything rests on ln Γ and the regularised incomplete beta function,
 //! implemented here (no dependency).
+
+pub mod selection;
 
 /// ln Γ(x) for x > 0: Lanczos (1964), "A precision approximation of the
 /// gamma function", SIAM J. Numer. Anal. B 1, 86–96, with the widely used
@@ -156,20 +161,27 @@ pub fn clopper_pearson(k: u64, n: u64, alpha: f64) -> (f64, f64) {
 /// or a requirement's −∞ margin, stays an unbounded percentile, never a NaN.
 /// Only a quantile strictly between −∞ and +∞ is NaN (undefined).
 pub fn quantile_linear(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
+    quantile_linear_by(sorted.len() as u64, q, |r| sorted[r as usize])
+}
+
+/// [`quantile_linear`] of `n` values known by rank (`at(r)`, 0-based,
+/// ascending): it reads ranks ⌊h⌋ and ⌈h⌉ only, which is what lets a
+/// summary find just those two ([`selection::Selection`]).
+pub fn quantile_linear_by(n: u64, q: f64, at: impl Fn(u64) -> f64) -> f64 {
+    if n == 0 {
         return f64::NAN;
     }
-    let h = (sorted.len() - 1) as f64 * q.clamp(0.0, 1.0);
-    let lo = h.floor() as usize;
-    let hi = h.ceil() as usize;
-    let frac = h - lo as f64;
-    if frac == 0.0 || sorted[lo] == sorted[hi] {
-        return sorted[lo];
+    let h = (n - 1) as f64 * q.clamp(0.0, 1.0);
+    let (lo, hi) = (h.floor(), h.ceil());
+    let frac = h - lo;
+    let (x_lo, x_hi) = (at(lo as u64), at(hi as u64));
+    if frac == 0.0 || x_lo == x_hi {
+        return x_lo;
     }
-    if sorted[lo] == f64::NEG_INFINITY && sorted[hi] < f64::INFINITY {
+    if x_lo == f64::NEG_INFINITY && x_hi < f64::INFINITY {
         return f64::NEG_INFINITY;
     }
-    sorted[lo] + frac * (sorted[hi] - sorted[lo])
+    x_lo + frac * (x_hi - x_lo)
 }
 
 /// The values sorted ascending in IEEE 754 total order (−NaN < −∞ < … < +∞ <
@@ -187,58 +199,108 @@ pub fn has_nan(sorted: &[f64]) -> bool {
     sorted.first().is_some_and(|x| x.is_nan()) || sorted.last().is_some_and(|x| x.is_nan())
 }
 
-/// The exactly rounded sum of `values`: Shewchuk (1997), "Adaptive precision
-/// floating-point arithmetic and fast robust geometric predicates", Discrete
-/// Comput. Geom. 18, 305–363 (non-overlapping partials grown by two-sum), with
-/// the half-even correction of CPython's `math.fsum`
-/// (`Modules/mathmodule.c`, `math_fsum_impl`). Exact rounding makes the sum a
-/// function of the multiset of values: any order, any chunking, any thread
-/// count gives the same bits, which is what a byte-deterministic summary needs.
+/// The exactly rounded sum of `values` ([`ExactSum`]): a function of the
+/// multiset of values, whatever their order, chunking or thread count.
+pub fn exact_sum(values: &[f64]) -> f64 {
+    let mut sum = ExactSum::default();
+    values.iter().for_each(|&x| sum.add(x));
+    sum.value()
+}
+
+/// 2⁶⁴: the scale of [`ExactSum`]'s second accumulator.
+const SUM_SCALE: f64 = 18_446_744_073_709_551_616.0;
+
+/// An exactly rounded sum, one value at a time: Shewchuk (1997), "Adaptive
+/// precision floating-point arithmetic and fast robust geometric
+/// predicates", Discrete Comput. Geom. 18, 305–363 (non-overlapping partials
+/// grown by two-sum), with the half-even correction of CPython's
+/// `math.fsum` (`Modules/mathmodule.c`, `math_fsum_impl`). Exact rounding
+/// makes the sum a function of the multiset of values: any order, any
+/// chunking, any thread count gives the same bits, which is what a
+/// byte-deterministic summary needs; being a stream, it sums a column that
+/// is never held (the summary's one pass over the written table).
 ///
 /// Non-finite values as IEEE addition would treat them: a NaN, or +∞ with −∞,
-/// gives NaN; otherwise an infinity wins. A sum beyond the f64 range (CPython
-/// raises "intermediate overflow") is computed on values scaled by 2⁻⁶⁴ and
+/// gives NaN (the canonical one, whatever NaNs came in); otherwise an
+/// infinity wins. A sum beyond the f64 range (CPython raises "intermediate
+/// overflow") comes from a second accumulator of the values scaled by 2⁻⁶⁴,
 /// scaled back: ±∞ when it really overflows, else the sum to within the
-/// rounding of the scaled-down smallest values.
-pub fn exact_sum(values: &[f64]) -> f64 {
-    let special: f64 = values.iter().filter(|x| !x.is_finite()).sum();
-    if values.iter().any(|x| !x.is_finite()) {
-        return special;
+/// rounding of the scaled-down smallest values. The second accumulator is
+/// kept from the first value on, because an overflow can come at any value
+/// and the values before it are not held.
+#[derive(Debug, Clone, Default)]
+pub struct ExactSum {
+    partials: Vec<f64>,
+    scaled: Vec<f64>,
+    overflowed: bool,
+    scaled_overflowed: bool,
+    nan: bool,
+    pos_inf: bool,
+    neg_inf: bool,
+}
+
+impl ExactSum {
+    pub fn add(&mut self, x: f64) {
+        if !x.is_finite() {
+            self.nan |= x.is_nan();
+            self.pos_inf |= x == f64::INFINITY;
+            self.neg_inf |= x == f64::NEG_INFINITY;
+            return;
+        }
+        if !self.overflowed {
+            self.overflowed = !grow_partials(&mut self.partials, x);
+        }
+        if !self.scaled_overflowed {
+            self.scaled_overflowed = !grow_partials(&mut self.scaled, x / SUM_SCALE);
+        }
     }
-    match shewchuk_sum(values.iter().copied()) {
-        Some(s) => s,
-        None => {
-            const SCALE: f64 = 18_446_744_073_709_551_616.0; // 2^64
-            shewchuk_sum(values.iter().map(|x| x / SCALE)).map_or(f64::NAN, |s| s * SCALE)
+
+    /// The exactly rounded sum of the values added so far (0 for none).
+    pub fn value(&self) -> f64 {
+        if self.nan || (self.pos_inf && self.neg_inf) {
+            f64::NAN
+        } else if self.pos_inf {
+            f64::INFINITY
+        } else if self.neg_inf {
+            f64::NEG_INFINITY
+        } else if !self.overflowed {
+            round_partials(&self.partials)
+        } else if !self.scaled_overflowed {
+            round_partials(&self.scaled) * SUM_SCALE
+        } else {
+            f64::NAN
         }
     }
 }
 
-/// The exactly rounded sum of finite values; None on intermediate overflow.
-fn shewchuk_sum(values: impl Iterator<Item = f64>) -> Option<f64> {
-    let mut partials: Vec<f64> = Vec::new();
-    for mut x in values {
-        let mut i = 0;
-        for j in 0..partials.len() {
-            let mut y = partials[j];
-            if x.abs() < y.abs() {
-                std::mem::swap(&mut x, &mut y);
-            }
-            let hi = x + y;
-            let lo = y - (hi - x);
-            if lo != 0.0 {
-                partials[i] = lo;
-                i += 1;
-            }
-            x = hi;
+/// Adds finite `x` to the non-overlapping `partials`; false on intermediate
+/// overflow, after which the partials are garbage and the caller drops them.
+fn grow_partials(partials: &mut Vec<f64>, mut x: f64) -> bool {
+    let mut i = 0;
+    for j in 0..partials.len() {
+        let mut y = partials[j];
+        if x.abs() < y.abs() {
+            std::mem::swap(&mut x, &mut y);
         }
-        if !x.is_finite() {
-            return None;
+        let hi = x + y;
+        let lo = y - (hi - x);
+        if lo != 0.0 {
+            partials[i] = lo;
+            i += 1;
         }
-        partials.truncate(i);
-        partials.push(x);
+        x = hi;
     }
-    let Some(mut n) = partials.len().checked_sub(1) else { return Some(0.0) };
+    if !x.is_finite() {
+        return false;
+    }
+    partials.truncate(i);
+    partials.push(x);
+    true
+}
+
+/// The exactly rounded value of non-overlapping partials (ascending).
+fn round_partials(partials: &[f64]) -> f64 {
+    let Some(mut n) = partials.len().checked_sub(1) else { return 0.0 };
     let mut hi = partials[n];
     let mut lo = 0.0;
     // Add the partials from the top until the sum becomes inexact.
@@ -261,7 +323,7 @@ fn shewchuk_sum(values: impl Iterator<Item = f64>) -> Option<f64> {
             hi = x;
         }
     }
-    Some(hi)
+    hi
 }
 
 /// The mean as the exactly rounded sum ([`exact_sum`]) divided by the count:

@@ -8,9 +8,10 @@
 //! and `crosswind merge` trusts it only after checking its checksum.
 //!
 //! [`write_merged`] is the one way `trials.parquet` is produced: it reads the
-//! parts in trial order and writes one row group per absolute wave
-//! (trials `[w·WAVE_TRIALS, (w+1)·WAVE_TRIALS)`), so the bytes depend only on
-//! the rows — not on how the trials were split into shards or resumed.
+//! parts in trial order and writes one row group per absolute block of
+//! [`row_group_trials`] trials (trials `[g·G, (g+1)·G)`, G a whole number of
+//! waves), so the bytes depend only on the rows — not on how the trials were
+//! split into shards or resumed.
 
 use super::trials::TrialsWriter;
 use crate::fsio::{self, FNV1A64_BASIS, file_checksum, fnv1a64_update, write_atomic};
@@ -22,8 +23,24 @@ use std::fs::File;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// Trials per wave: one part file (single-process run) and one row group.
+/// Trials per wave: one part file (single-process run).
 pub const WAVE_TRIALS: u64 = 4096;
+
+/// Rows a row group of `trials.parquet` holds at most, unless one wave
+/// already holds more: 32 768, four waves of a two-law campaign. Fewer,
+/// larger row groups keep the footer small (a writer holds every row group's
+/// column metadata until it closes the file, about 22 bytes per trial with
+/// two laws and one row group per wave), and readers scan them in fewer
+/// steps; a row group is still read, and written, in a few MB.
+pub const ROW_GROUP_ROWS: u64 = 32_768;
+
+/// Trials per row group of `trials.parquet`: whole waves, as many as fit in
+/// [`ROW_GROUP_ROWS`] rows with `laws` rows per trial (at least one wave).
+/// It depends only on the campaign, so shards and single runs cut the same
+/// row groups.
+pub fn row_group_trials(laws: u64) -> u64 {
+    WAVE_TRIALS * (ROW_GROUP_ROWS / (WAVE_TRIALS * laws.max(1))).max(1)
+}
 
 /// What a finished part claims about itself.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -139,7 +156,8 @@ pub struct PartSource {
 }
 
 /// Writes `out` from `sources` (contiguous, in trial order, covering
-/// `covering`), one row group per absolute wave, with the campaign's footer
+/// `covering`), one row group per absolute block of [`row_group_trials`]
+/// trials, with the campaign's footer
 /// metadata; atomically. Returns the row count.
 pub fn write_merged(campaign: &Campaign, sources: &[PartSource], covering: Range<u64>, out: &Path) -> Result<u64> {
     let laws = campaign.laws.len() as u64;
@@ -159,14 +177,15 @@ pub fn write_merged(campaign: &Campaign, sources: &[PartSource], covering: Range
     }
     let tmp = fsio::tmp_path(out);
     let mut writer: Option<TrialsWriter> = None;
-    let mut first_wave = covering.start / WAVE_TRIALS;
+    let group = row_group_trials(laws);
+    let mut first_group = covering.start / group;
     if covering.is_empty() {
-        first_wave = 1;
+        first_group = 1;
     }
-    let last_wave = covering.end.div_ceil(WAVE_TRIALS);
-    for w in first_wave..last_wave {
-        let lo = (w * WAVE_TRIALS).max(covering.start);
-        let hi = ((w + 1) * WAVE_TRIALS).min(covering.end);
+    let last_group = covering.end.div_ceil(group);
+    for g in first_group..last_group {
+        let lo = (g * group).max(covering.start);
+        let hi = ((g + 1) * group).min(covering.end);
         let mut frame: Option<DataFrame> = None;
         for s in sources.iter().filter(|s| s.trials.start < hi && s.trials.end > lo) {
             let a = lo.max(s.trials.start);

@@ -19,7 +19,7 @@
 //!   [`wilks_lower_order`]: the minimum from 59 trials, the 2nd smallest from
 //!   93, the 3rd from 124…); null below 59 trials.
 //!
-//! **Byte-determinism** as in [`super::summary`]: counts, exact sorts and
+//! **Byte-determinism** as in [`super::summary`]: counts, exact order statistics and
 //! exact sums only, so the bytes follow the multiset of (margin, verdict)
 //! pairs, never the row order, polars' threads or sharding.
 //!
@@ -48,7 +48,8 @@
 use super::summary::{CONFIDENCE, Estimate, WILKS_BETA, WILKS_GAMMA};
 use crate::output::trials::requirement_column_names;
 use crate::spec::Campaign;
-use crate::stats::{clopper_pearson, exact_mean, has_nan, quantile_linear, sorted, wilks_lower_order};
+use crate::stats::selection::{Ranked, SortedColumn, quantile};
+use crate::stats::{clopper_pearson, wilks_lower_order};
 use crate::table::Table;
 use anyhow::Result;
 use polars::prelude::*;
@@ -119,14 +120,21 @@ impl RequirementSummary {
     /// the multiset of those rows' (margin, verdict) pairs.
     pub fn compute(law: &str, req: &RequirementColumns, margin: &[f64], ok: &[bool], idx: Option<&[usize]>) -> Self {
         let (m, satisfied) = match idx {
-            Some(i) => (sorted(i.iter().map(|&k| margin[k])), i.iter().filter(|&&k| ok[k]).count() as u64),
-            None => (sorted(margin.iter().copied()), ok.iter().filter(|&&o| o).count() as u64),
+            Some(i) => (SortedColumn::new(i.iter().map(|&k| margin[k])), i.iter().filter(|&&k| ok[k]).count() as u64),
+            None => (SortedColumn::new(margin.iter().copied()), ok.iter().filter(|&&o| o).count() as u64),
         };
-        let n = m.len() as u64;
+        Self::from_margins(law, req, &m, satisfied)
+    }
+
+    /// The statistics of requirement `req` for `law` from its margins, held
+    /// or streamed, and the count of trials that satisfied it: the one
+    /// definition of a requirement row.
+    pub fn from_margins(law: &str, req: &RequirementColumns, m: &dyn Ranked, satisfied: u64) -> Self {
+        let facts = m.facts();
+        let n = facts.n;
         let (lo, hi) = clopper_pearson(satisfied, n, 1.0 - CONFIDENCE);
-        let nan = has_nan(&m);
-        let nan_aware = |x: f64| if nan { f64::NAN } else { x };
-        let pct = |p: f64| nan_aware(quantile_linear(&m, p));
+        let nan_aware = |x: f64| if facts.has_nan() { f64::NAN } else { x };
+        let pct = |p: f64| nan_aware(quantile(m, p));
         let order = wilks_lower_order(n, WILKS_GAMMA, WILKS_BETA);
         RequirementSummary {
             law: law.to_string(),
@@ -143,16 +151,16 @@ impl RequirementSummary {
                 lo95: Some(lo),
                 hi95: Some(hi),
             },
-            margin_mean: exact_mean(&m),
-            margin_min: nan_aware(m.first().copied().unwrap_or(f64::NAN)),
+            margin_mean: facts.mean(),
+            margin_min: if n == 0 { f64::NAN } else { nan_aware(m.at(0)) },
             margin_p1: pct(0.01),
             margin_p5: pct(0.05),
             margin_median: pct(0.5),
-            margin_wilks_95_95_lower: order.map(|k| nan_aware(m[k as usize - 1])),
+            margin_wilks_95_95_lower: order.map(|k| nan_aware(m.at(k - 1))),
             margin_wilks_order: order,
-            margin_neg_inf: m.iter().filter(|&&x| x == f64::NEG_INFINITY).count() as u64,
-            margin_pos_inf: m.iter().filter(|&&x| x == f64::INFINITY).count() as u64,
-            margin_nan: m.iter().filter(|x| x.is_nan()).count() as u64,
+            margin_neg_inf: facts.neg_inf,
+            margin_pos_inf: facts.pos_inf,
+            margin_nan: facts.nan,
         }
     }
 

@@ -4,9 +4,17 @@
 //! with [`write_summary`], so the file has one schema whichever command wrote
 //! it, and the same bytes for the same trials.
 //!
+//! **Memory.** `run` and `merge` summarise the written table without
+//! holding it: per law, sums and counts in one pass, and the order
+//! statistics by exact selection in at most three more
+//! ([`crate::stats::selection`]; one pass in all up to 65 536 trials per
+//! law). `summarize`, whose bins and paired comparisons need the rows
+//! together, holds its laws' columns.
+//!
 //! **Byte-determinism.** Every statistic is a symmetric function of the
-//! law's values — counts, maxima, order statistics of an exact sort, and
-//! means as exactly rounded sums ([`exact_mean`]) over the count — so neither
+//! law's values — counts, maxima, exact order statistics (the values an
+//! exact sort would put at those ranks), and means as exactly rounded sums
+//! ([`crate::stats::ExactSum`]) over the count — so neither
 //! the order in which polars delivers the rows, nor its thread count
 //! (`POLARS_MAX_THREADS`, the machine's cores), nor `--threads`, nor sharding
 //! can change a bit. polars only reads the columns; it reduces nothing.
@@ -38,9 +46,8 @@
 //! 59 trials), `effort_u2_p95`, `saturated_fraction_mean`.
 
 use super::requirements::{RequirementColumns, RequirementSummary, requirements_table};
-use crate::stats::{
-    clopper_pearson, exact_mean, has_nan, quantile_ci_ranks, quantile_linear, sorted, wilks_upper_order,
-};
+use crate::stats::selection::{COLLECT_LIMIT, ColumnFacts, RankRecorder, Ranked, Selection, SortedColumn, quantile};
+use crate::stats::{clopper_pearson, quantile_ci_ranks, wilks_upper_order};
 use crate::table::Table;
 use anyhow::{Context, Result, anyhow};
 use polars::io::parquet::read::ParallelStrategy;
@@ -129,43 +136,67 @@ impl LawValues<'_> {
 }
 
 /// A percentile with its order-statistic interval; NaN if the data hold one.
-fn percentile(sorted_v: &[f64], p: f64) -> Estimate {
-    if has_nan(sorted_v) {
+fn percentile(column: &dyn Ranked, p: f64) -> Estimate {
+    if column.facts().has_nan() {
         return Estimate { value: f64::NAN, lo95: None, hi95: None };
     }
-    let ci = quantile_ci_ranks(sorted_v.len() as u64, p, CONFIDENCE);
+    let ci = quantile_ci_ranks(column.facts().n, p, CONFIDENCE);
     Estimate {
-        value: quantile_linear(sorted_v, p),
-        lo95: ci.map(|r| sorted_v[r.lower_rank as usize - 1]),
-        hi95: ci.map(|r| sorted_v[r.upper_rank as usize - 1]),
+        value: quantile(column, p),
+        lo95: ci.map(|r| column.at(r.lower_rank - 1)),
+        hi95: ci.map(|r| column.at(r.upper_rank - 1)),
     }
+}
+
+/// What a law's summary row is computed from: its two ranked columns, and
+/// sums and counts of the others.
+pub struct LawColumnStats<'a> {
+    pub peak_abs_error_m: &'a dyn Ranked,
+    pub effort_u2: &'a dyn Ranked,
+    pub saturated_fraction_mean: f64,
+    pub violations: u64,
+    pub diverged: u64,
 }
 
 impl LawSummary {
     /// The statistics of `law` over the rows `idx` of `v` (every row when
     /// None). Depends only on the multiset of those rows (see the module doc).
     pub fn compute(law: &str, v: &LawValues, idx: Option<&[usize]>) -> Self {
-        // The rows' values of one column: borrowed when all rows are wanted.
-        let pick = |column: &'_ [f64]| -> Vec<f64> {
+        let pick = |column: &[f64]| -> SortedColumn {
             match idx {
-                Some(i) => i.iter().map(|&k| column[k]).collect(),
-                None => column.to_vec(),
+                Some(i) => SortedColumn::new(i.iter().map(|&k| column[k])),
+                None => SortedColumn::new(column.iter().copied()),
             }
         };
         let count = |keep: &dyn Fn(usize) -> bool| match idx {
             Some(i) => i.iter().filter(|&&k| keep(k)).count() as u64,
             None => (0..v.diverged.len()).filter(|&k| keep(k)).count() as u64,
         };
-        let n = idx.map_or(v.diverged.len(), <[usize]>::len) as u64;
-        let peak = sorted(pick(v.peak_abs_error_m));
-        let effort = sorted(pick(v.effort_u2));
-        let saturated_fraction_mean = match idx {
-            Some(_) => exact_mean(&pick(v.saturated_fraction)),
-            None => exact_mean(v.saturated_fraction),
-        };
-        let violations = count(&|k| v.violated(k));
-        let (lo, hi) = clopper_pearson(violations, n, 1.0 - CONFIDENCE);
-        let nan_aware = |s: &[f64], x: f64| if has_nan(s) { f64::NAN } else { x };
+        let mut saturated = ColumnFacts::default();
+        match idx {
+            Some(i) => i.iter().for_each(|&k| saturated.push(v.saturated_fraction[k])),
+            None => v.saturated_fraction.iter().for_each(|&x| saturated.push(x)),
+        }
+        let (peak, effort) = (pick(v.peak_abs_error_m), pick(v.effort_u2));
+        Self::from_columns(
+            law,
+            &LawColumnStats {
+                peak_abs_error_m: &peak,
+                effort_u2: &effort,
+                saturated_fraction_mean: saturated.mean(),
+                violations: count(&|k| v.violated(k)),
+                diverged: count(&|k| v.diverged[k]),
+            },
+        )
+    }
+
+    /// The statistics of `law` from its columns, held or streamed: the one
+    /// definition of a summary row.
+    pub fn from_columns(law: &str, c: &LawColumnStats) -> Self {
+        let (peak, effort) = (c.peak_abs_error_m, c.effort_u2);
+        let n = peak.facts().n;
+        let (lo, hi) = clopper_pearson(c.violations, n, 1.0 - CONFIDENCE);
+        let nan_aware = |s: &dyn Ranked, x: f64| if s.facts().has_nan() { f64::NAN } else { x };
         let wilks_order = wilks_upper_order(n, WILKS_GAMMA, WILKS_BETA);
         LawSummary {
             law: law.to_string(),
@@ -173,105 +204,199 @@ impl LawSummary {
             bin_lo: None,
             bin_hi: None,
             trials: n,
-            peak_mean_m: exact_mean(&peak),
-            peak_median_m: percentile(&peak, 0.5),
-            peak_p95_m: percentile(&peak, 0.95),
-            peak_p99_m: percentile(&peak, 0.99),
-            peak_max_m: nan_aware(&peak, peak.last().copied().unwrap_or(f64::NAN)),
-            wilks_95_95_m: wilks_order.map(|m| nan_aware(&peak, peak[peak.len() - m as usize])),
+            peak_mean_m: peak.facts().mean(),
+            peak_median_m: percentile(peak, 0.5),
+            peak_p95_m: percentile(peak, 0.95),
+            peak_p99_m: percentile(peak, 0.99),
+            peak_max_m: if n == 0 { f64::NAN } else { nan_aware(peak, peak.at(n - 1)) },
+            wilks_95_95_m: wilks_order.map(|m| nan_aware(peak, peak.at(n - m))),
             wilks_order,
-            violations,
+            violations: c.violations,
             violation_rate: Estimate {
-                value: if n == 0 { f64::NAN } else { violations as f64 / n as f64 },
+                value: if n == 0 { f64::NAN } else { c.violations as f64 / n as f64 },
                 lo95: Some(lo),
                 hi95: Some(hi),
             },
-            effort_u2_mean: exact_mean(&effort),
-            effort_u2_p95: nan_aware(&effort, quantile_linear(&effort, 0.95)),
-            saturated_fraction_mean,
-            diverged: count(&|k| v.diverged[k]),
+            effort_u2_mean: effort.facts().mean(),
+            effort_u2_p95: nan_aware(effort, quantile(effort, 0.95)),
+            saturated_fraction_mean: c.saturated_fraction_mean,
+            diverged: c.diverged,
         }
     }
 }
 
-/// One law's columns, read from a trials table.
-#[derive(Debug, Clone, Default)]
-struct LawColumns {
-    metrics: [Vec<f64>; 4],
-    diverged: Vec<bool>,
-    /// Per requirement (campaign order): margins and verdicts.
-    margins: Vec<Vec<f64>>,
-    ok: Vec<Vec<bool>>,
+/// One law's summary, streamed from the trials table: the ranked columns
+/// are [`Selection`]s, the others sums and counts, so memory does not grow
+/// with the number of trials (see [`crate::stats::selection`]).
+#[derive(Debug)]
+struct LawStream {
+    peak: Selection,
+    effort: Selection,
+    saturated: ColumnFacts,
+    violations: u64,
+    diverged: u64,
+    /// Per requirement (campaign order): the margins and the verdicts' count.
+    margins: Vec<Selection>,
+    satisfied: Vec<u64>,
 }
 
-impl LawColumns {
-    fn values(&self) -> LawValues<'_> {
-        let [peak, outside, effort, saturated] = &self.metrics;
-        LawValues {
-            peak_abs_error_m: peak,
-            time_outside_band_s: outside,
-            effort_u2: effort,
-            saturated_fraction: saturated,
-            diverged: &self.diverged,
+impl LawStream {
+    /// `limit`: the values a selection keeps or collects at a time
+    /// ([`Selection::with_limit`]).
+    fn new(requirements: usize, limit: usize) -> Self {
+        Self {
+            peak: Selection::with_limit(limit),
+            effort: Selection::with_limit(limit),
+            saturated: ColumnFacts::default(),
+            violations: 0,
+            diverged: 0,
+            margins: (0..requirements).map(|_| Selection::with_limit(limit)).collect(),
+            satisfied: vec![0; requirements],
+        }
+    }
+
+    fn law_stats(&self) -> LawColumnStats<'_> {
+        LawColumnStats {
+            peak_abs_error_m: &self.peak,
+            effort_u2: &self.effort,
+            saturated_fraction_mean: self.saturated.mean(),
+            violations: self.violations,
+            diverged: self.diverged,
+        }
+    }
+
+    /// Ends the first pass: runs the statistics on [`RankRecorder`]s to
+    /// learn which ranks each selection must find.
+    fn plan(&mut self, law: &str, requirements: &[RequirementColumns]) {
+        let (peak, effort) = (RankRecorder::new(self.peak.facts()), RankRecorder::new(self.effort.facts()));
+        LawSummary::from_columns(
+            law,
+            &LawColumnStats { peak_abs_error_m: &peak, effort_u2: &effort, ..self.law_stats() },
+        );
+        let (peak, effort) = (peak.ranks(), effort.ranks());
+        self.peak.plan(&peak);
+        self.effort.plan(&effort);
+        for (k, r) in requirements.iter().enumerate() {
+            let margin = RankRecorder::new(self.margins[k].facts());
+            RequirementSummary::from_margins(law, r, &margin, self.satisfied[k]);
+            let ranks = margin.ranks();
+            self.margins[k].plan(&ranks);
         }
     }
 }
 
-/// The summary columns of one law's rows: 33 bytes per trial, and 9 more
-/// per requirement, read one row group at a time (only `law`, the
-/// [`SUMMARY_METRICS`], `status` and the requirements' margin and verdict
-/// columns are decoded), so memory is one law's columns and one row group,
-/// whatever the number of laws or of other columns.
-fn read_law(
+/// Reads the columns `wanted` of `law`'s rows, one row group at a time (only
+/// those columns and `law` are decoded), and hands each group's frame with
+/// the mask of the law's rows to `each`.
+fn for_each_row_group(
     trials_parquet: &Path,
     meta: &FileMetadataRef,
     law: &str,
-    requirements: &[RequirementColumns],
-    expected_rows: usize,
-) -> Result<LawColumns> {
+    wanted: &[String],
+    mut each: impl FnMut(&DataFrame, &[bool]) -> Result<()>,
+) -> Result<()> {
     let what = || format!("reading {}", trials_parquet.display());
-    let mut wanted: Vec<String> = vec!["law".into(), "status".into()];
-    wanted.extend(SUMMARY_METRICS.map(String::from));
-    for r in requirements {
-        wanted.extend([r.margin.clone(), r.ok.clone()]);
-    }
-    let mut out = LawColumns {
-        margins: vec![Vec::with_capacity(expected_rows); requirements.len()],
-        ok: vec![Vec::with_capacity(expected_rows); requirements.len()],
-        ..Default::default()
-    };
-    for m in &mut out.metrics {
-        m.reserve_exact(expected_rows);
-    }
-    out.diverged.reserve_exact(expected_rows);
+    let mut columns = vec!["law".to_string()];
+    columns.extend(wanted.iter().filter(|c| *c != "law").cloned());
     let mut offset = 0usize;
     for group in &meta.row_groups {
         let rows = group.num_rows();
         let mut reader = ParquetReader::new(File::open(trials_parquet).with_context(what)?)
-            .with_columns(Some(wanted.clone()))
+            .with_columns(Some(columns.clone()))
             .with_slice(Some((offset, rows)))
             .read_parallel(ParallelStrategy::Auto);
         reader.set_metadata(meta.clone());
         let df = reader.finish().map_err(|e| anyhow!("{}: {e}", what()))?;
         offset += rows;
         let keep: Vec<bool> = df.column("law")?.str()?.iter().map(|l| l == Some(law)).collect();
-        let floats = |name: &str, into: &mut Vec<f64>| -> Result<()> {
-            let c = df.column(name)?.cast(&DataType::Float64)?;
-            into.extend(c.f64()?.iter().zip(&keep).filter(|(_, k)| **k).map(|(v, _)| v.unwrap_or(f64::NAN)));
-            Ok(())
-        };
-        for (k, m) in SUMMARY_METRICS.iter().enumerate() {
-            floats(m, &mut out.metrics[k])?;
+        each(&df, &keep)?;
+    }
+    Ok(())
+}
+
+/// The law's rows of a float column (null read as NaN).
+fn law_floats(df: &DataFrame, name: &str, keep: &[bool], mut each: impl FnMut(f64)) -> Result<()> {
+    let c = df.column(name)?.cast(&DataType::Float64)?;
+    c.f64()?.iter().zip(keep).filter(|(_, k)| **k).for_each(|(v, _)| each(v.unwrap_or(f64::NAN)));
+    Ok(())
+}
+
+/// One law's summary and requirement rows, in as many passes over the table
+/// as its selections need (one when the law has at most
+/// [`crate::stats::selection::COLLECT_LIMIT`] trials, at most four).
+fn summarize_law(
+    trials_parquet: &Path,
+    meta: &FileMetadataRef,
+    law: &str,
+    requirements: &[RequirementColumns],
+    limit: usize,
+) -> Result<(LawSummary, Vec<RequirementSummary>)> {
+    let mut s = LawStream::new(requirements.len(), limit);
+    let mut wanted: Vec<String> = vec!["status".into()];
+    wanted.extend(SUMMARY_METRICS.map(String::from));
+    for r in requirements {
+        wanted.extend([r.margin.clone(), r.ok.clone()]);
+    }
+    let [peak, outside, effort, saturated] = SUMMARY_METRICS;
+    for_each_row_group(trials_parquet, meta, law, &wanted, |df, keep| {
+        law_floats(df, peak, keep, |x| s.peak.push(x))?;
+        law_floats(df, effort, keep, |x| s.effort.push(x))?;
+        law_floats(df, saturated, keep, |x| s.saturated.push(x))?;
+        let status = df.column("status")?.str()?;
+        let outside = df.column(outside)?.cast(&DataType::Float64)?;
+        let rows = outside.f64()?.iter().zip(status.iter()).zip(keep).filter(|(_, k)| **k);
+        for ((t, status), _) in rows {
+            let diverged = status == Some("diverged");
+            s.diverged += u64::from(diverged);
+            s.violations += u64::from(t.unwrap_or(f64::NAN) > 0.0 || diverged);
         }
         for (k, r) in requirements.iter().enumerate() {
-            floats(&r.margin, &mut out.margins[k])?;
-            let ok = df.column(&r.ok)?.bool()?.iter().zip(&keep).filter(|(_, k)| **k);
-            out.ok[k].extend(ok.map(|(v, _)| v == Some(true)));
+            law_floats(df, &r.margin, keep, |x| s.margins[k].push(x))?;
+            let ok = df.column(&r.ok)?.bool()?.iter().zip(keep).filter(|(v, k)| **k && *v == Some(true));
+            s.satisfied[k] += ok.count() as u64;
         }
-        let status = df.column("status")?.str()?.iter().zip(&keep).filter(|(_, k)| **k);
-        out.diverged.extend(status.map(|(s, _)| s == Some("diverged")));
+        Ok(())
+    })?;
+    s.plan(law, requirements);
+    loop {
+        let mut wanted = Vec::new();
+        if s.peak.needs_pass() {
+            wanted.push(peak.to_string());
+        }
+        if s.effort.needs_pass() {
+            wanted.push(effort.to_string());
+        }
+        wanted
+            .extend(requirements.iter().zip(&s.margins).filter(|(_, m)| m.needs_pass()).map(|(r, _)| r.margin.clone()));
+        if wanted.is_empty() {
+            break;
+        }
+        for_each_row_group(trials_parquet, meta, law, &wanted, |df, keep| {
+            for (name, sel) in [(peak, &mut s.peak), (effort, &mut s.effort)] {
+                if sel.needs_pass() {
+                    law_floats(df, name, keep, |x| sel.push(x))?;
+                }
+            }
+            for (r, sel) in requirements.iter().zip(&mut s.margins) {
+                if sel.needs_pass() {
+                    law_floats(df, &r.margin, keep, |x| sel.push(x))?;
+                }
+            }
+            Ok(())
+        })?;
+        for sel in [&mut s.peak, &mut s.effort].into_iter().chain(&mut s.margins) {
+            if sel.needs_pass() {
+                sel.end_pass();
+            }
+        }
     }
-    Ok(out)
+    let summary = LawSummary::from_columns(law, &s.law_stats());
+    let reqs = requirements
+        .iter()
+        .enumerate()
+        .map(|(k, r)| RequirementSummary::from_margins(law, r, &s.margins[k], s.satisfied[k]))
+        .collect();
+    Ok((summary, reqs))
 }
 
 /// What `run` and `merge` write beside the trials: `summary.parquet`'s rows
@@ -284,11 +409,25 @@ pub struct ResultSummary {
 
 /// Computes the per-law summary and the per-(law, requirement) rows of a
 /// trials table, in `law_order` and the order of `requirements`, one law at
-/// a time (memory: one law's summary columns).
+/// a time. Memory does not grow with the number of trials: the percentiles
+/// are found by exact selection in passes over the written table
+/// ([`crate::stats::selection`]), and the rows are read one row group at a
+/// time.
 pub fn summarize(
     trials_parquet: &Path,
     law_order: &[String],
     requirements: &[RequirementColumns],
+) -> Result<ResultSummary> {
+    summarize_with_limit(trials_parquet, law_order, requirements, COLLECT_LIMIT)
+}
+
+/// [`summarize`] with selections that keep at most `limit` values (the
+/// tests reach the later passes on small tables).
+fn summarize_with_limit(
+    trials_parquet: &Path,
+    law_order: &[String],
+    requirements: &[RequirementColumns],
+    limit: usize,
 ) -> Result<ResultSummary> {
     let file = File::open(trials_parquet).with_context(|| format!("opening {}", trials_parquet.display()))?;
     let meta = ParquetReader::new(file)
@@ -301,12 +440,10 @@ pub fn summarize(
     };
     let mut seen = 0usize;
     for law in law_order {
-        let cols = read_law(trials_parquet, &meta, law, requirements, meta.num_rows / law_order.len().max(1))?;
-        seen += cols.diverged.len();
-        out.laws.push(LawSummary::compute(law, &cols.values(), None));
-        for (k, r) in requirements.iter().enumerate() {
-            out.requirements.push(RequirementSummary::compute(law, r, &cols.margins[k], &cols.ok[k], None));
-        }
+        let (summary, reqs) = summarize_law(trials_parquet, &meta, law, requirements, limit)?;
+        seen += summary.trials as usize;
+        out.laws.push(summary);
+        out.requirements.extend(reqs);
     }
     if meta.num_rows != seen {
         return Err(anyhow!(
@@ -423,6 +560,99 @@ mod tests {
         assert_eq!(format!("{all:?}"), format!("{picked:?}"));
         // 14 trials outside the band, and trial 40 diverged without leaving it.
         assert_eq!((all.violations, all.diverged, all.trials), (15, 1, 97));
+    }
+
+    /// A trials table in row groups of 500 rows: two laws interleaved, a
+    /// requirement, and columns that make the selection narrow every digit
+    /// (equal values, values a few ulps apart, ±∞, NaN in one law only).
+    fn write_table(path: &Path, rows: usize) -> RequirementColumns {
+        let law: Vec<&str> = (0..rows).map(|i| if i % 2 == 0 { "a" } else { "b" }).collect();
+        let peak: Vec<f64> = (0..rows)
+            .map(|i| match i % 5 {
+                0 => 7.0,
+                1 => 7.0 + ((i * 7919) % 1000) as f64 * 1e-15,
+                2 if i % 2 == 1 && i % 7 == 0 => f64::INFINITY,
+                _ => ((i as f64) * 0.618_034).fract() * 30.0,
+            })
+            .collect();
+        let outside: Vec<f64> = (0..rows).map(|i| if i % 11 == 0 { 0.25 } else { 0.0 }).collect();
+        let effort: Vec<Option<f64>> =
+            (0..rows).map(|i| if i == 1 { None } else { Some(1e6 * (i as f64).cos().powi(2)) }).collect();
+        let saturated: Vec<f64> = (0..rows).map(|i| (i % 13) as f64 / 13.0).collect();
+        let status: Vec<&str> = (0..rows).map(|i| if i % 97 == 3 { "diverged" } else { "completed" }).collect();
+        let margin: Vec<f64> = (0..rows)
+            .map(|i| match i % 4 {
+                0 => f64::NEG_INFINITY,
+                1 => 0.5,
+                _ => 4.0 - peak[i].min(9.0),
+            })
+            .collect();
+        let ok: Vec<bool> = margin.iter().map(|&m| m > 0.0).collect();
+        let mut df = DataFrame::new(
+            rows,
+            vec![
+                Column::new("law".into(), law),
+                Column::new("status".into(), status),
+                Column::new("peak_abs_error_m".into(), peak),
+                Column::new("time_outside_band_s".into(), outside),
+                Column::new("effort_u2".into(), effort),
+                Column::new("saturated_fraction".into(), saturated),
+                Column::new("req_hold_margin_m".into(), margin),
+                Column::new("req_hold_ok".into(), ok),
+            ],
+        )
+        .unwrap();
+        ParquetWriter::new(File::create(path).unwrap()).with_row_group_size(Some(500)).finish(&mut df).unwrap();
+        RequirementColumns {
+            name: "hold".into(),
+            spec: "always (abs(d) <= band)".into(),
+            margin: "req_hold_margin_m".into(),
+            ok: "req_hold_ok".into(),
+            unit: Some("m".into()),
+        }
+    }
+
+    #[test]
+    fn the_streamed_summary_is_the_in_memory_one_to_the_bit() {
+        let dir = std::env::temp_dir().join(format!("crosswind-summary-stream-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trials.parquet");
+        let req = write_table(&path, 6_001);
+        let table = ParquetReader::new(File::open(&path).unwrap()).finish().unwrap();
+        let laws = ["a".to_string(), "b".to_string()];
+        let column = |df: &DataFrame, name: &str| -> Vec<f64> {
+            let c = df.column(name).unwrap().cast(&DataType::Float64).unwrap();
+            c.f64().unwrap().iter().map(|v| v.unwrap_or(f64::NAN)).collect()
+        };
+        // The reference: each law's whole columns in memory, sorted.
+        let mut want = ResultSummary::default();
+        for law in &laws {
+            let df = table.clone().lazy().filter(col("law").eq(lit(law.as_str()))).collect().unwrap();
+            let [peak, outside, effort, saturated] = SUMMARY_METRICS.map(|m| column(&df, m));
+            let diverged: Vec<bool> =
+                df.column("status").unwrap().str().unwrap().iter().map(|s| s == Some("diverged")).collect();
+            let v = LawValues {
+                peak_abs_error_m: &peak,
+                time_outside_band_s: &outside,
+                effort_u2: &effort,
+                saturated_fraction: &saturated,
+                diverged: &diverged,
+            };
+            want.laws.push(LawSummary::compute(law, &v, None));
+            let ok: Vec<bool> =
+                df.column("req_hold_ok").unwrap().bool().unwrap().iter().map(|o| o == Some(true)).collect();
+            want.requirements.push(RequirementSummary::compute(law, &req, &column(&df, &req.margin), &ok, None));
+        }
+        assert!(want.laws[1].peak_p99_m.value.is_infinite() && want.laws[1].effort_u2_mean.is_nan());
+        // Streamed with every limit from "one pass" down to "every digit".
+        for limit in [COLLECT_LIMIT, 1_000, 50, 1] {
+            let got = summarize_with_limit(&path, &laws, std::slice::from_ref(&req), limit).unwrap();
+            assert_eq!(format!("{got:?}"), format!("{want:?}"), "limit {limit}");
+        }
+        // A row of a law not named is an error, not a silently short summary.
+        let err = summarize(&path, &laws[..1], &[]).unwrap_err().to_string();
+        assert!(err.contains("3000 rows belong to none of the laws a"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
