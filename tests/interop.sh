@@ -34,4 +34,12 @@ for e in current:pandas,polars,duckdb pyarrow14:pandas; do
     echo "== $e (requires pyarrow,$require)"
     "$cache/$e/bin/python" tests/interop.py "$tmp/single" "$tmp/sharded" "$tmp/single/replay/trial-0.parquet" --require "$require"
 done
+# More trials per law than the summary holds (65 536): its order statistics
+# come from several passes over the written table. 12 s flights of
+# high-wind-line (its requirements' margins include +inf: windows that start
+# after the end).
+sed 's/^duration_s = 60.0/duration_s = 12.0/' campaigns/high-wind-line.toml >"$tmp/large.toml"
+grep -q '^duration_s = 12.0' "$tmp/large.toml" || fail "high-wind-line.toml: no duration_s = 60.0 line to shorten"
+"$bin" run "$tmp/large.toml" --trials 70000 --out "$tmp/large" --no-progress >/dev/null 2>&1
+"$cache/current/bin/python" tests/summary_large.py "$tmp/large"
 echo "INTEROP TEST PASSED"
