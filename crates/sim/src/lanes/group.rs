@@ -36,7 +36,8 @@ pub struct LaneInput {
     pub cross_track_m: f64,
     pub ground_velocity_mps: Vec2,
     /// The wind the law reads as its estimate (`GuidanceInput::wind_estimate_mps`):
-    /// the truth, mean plus gust (the lanes model no estimate error).
+    /// the truth, except for a trial whose [`super::WindSeries`] carries an
+    /// estimate error. The ground velocity is always the truth's.
     pub wind_mps: Vec2,
     /// Unit vector of the air-relative heading.
     pub heading: Vec2,
@@ -94,11 +95,11 @@ pub(crate) struct RollSetup {
 }
 
 impl Setup {
-    /// What a lane law reads at position `p` with heading `c` in the wind
-    /// `w` (`Line::locate`'s arithmetic, the ground velocity c·v + w): one
-    /// form for the step and the final sample.
+    /// What a lane law reads at position `p` with heading `c` in the true
+    /// wind `w`, told the wind `estimate` (`Line::locate`'s arithmetic, the
+    /// ground velocity c·v + w): one form for the step and the final sample.
     #[inline(always)]
-    fn input(&self, p: Vec2, c: Vec2, w: Vec2) -> LaneInput {
+    fn input(&self, p: Vec2, c: Vec2, w: Vec2, estimate: Vec2) -> LaneInput {
         let (origin, tangent) = (self.line.origin_m(), self.line.tangent());
         let r = p - origin;
         let along = tangent.dot(r);
@@ -111,7 +112,7 @@ impl Setup {
             along_track_m: along,
             cross_track_m: tangent.cross(r),
             ground_velocity_mps: c * self.airspeed_mps + w,
-            wind_mps: w,
+            wind_mps: estimate,
             heading: c,
             airspeed_mps: self.airspeed_mps,
             dt_s: self.dt_s,
@@ -144,10 +145,22 @@ pub(crate) struct Group<'a, S: Copy, const W: usize> {
     any_gust: bool,
     /// The gusts themselves, for the final sample (one lane at a time).
     gusts: [Option<OneMinusCosineGust>; W],
-    // Dryden turbulence: one precomputed series per lane (empty for none)
+    // Dryden turbulence: one precomputed series per lane (empty for none),
+    // or a `WindSeries`' true wind (below)
     turbulence: [&'a [Vec2]; W],
     has_turbulence: [bool; W],
     any_turbulence: bool,
+    // A lane with a `WindSeries` flies its true wind as the turbulence
+    // above on a mean of −0 (the exact identity of IEEE addition: −0 + x is
+    // x for every x, ±0 included), with no gust of its own, so the lane
+    // loop computes the wind as it does for every lane. What the law is
+    // told (empty: the truth) and the gust signal (for observers; empty: 0)
+    // are series too.
+    estimate: [&'a [Vec2]; W],
+    has_estimate: [bool; W],
+    any_estimate: bool,
+    has_series: [bool; W],
+    series_gust: [&'a [f64]; W],
     // still flying (not diverged)
     active: [bool; W],
     // the law's state per lane (`LaneLaw::State`)
@@ -185,11 +198,22 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
         // The heading's unit vector as `Vehicle::new` makes it (libm, once
         // per trial: not in the loop).
         let heading: [Vec2; W] = std::array::from_fn(|i| Vec2::from_angle(trials[i].initial.heading_rad));
-        let gust = |f: &dyn Fn(&crate::wind::OneMinusCosineGust) -> f64| -> [f64; W] {
-            std::array::from_fn(|i| trials[i].gust.as_ref().map_or(0.0, f))
+        // A lane with a wind series: its true wind in the turbulence slot on
+        // a −0 mean, no gust of its own (see the fields).
+        let series: [Option<&'a super::WindSeries>; W] = std::array::from_fn(|i| trials[i].wind_series);
+        let has_series: [bool; W] = std::array::from_fn(|i| series[i].is_some());
+        let own_gust: [Option<OneMinusCosineGust>; W] =
+            std::array::from_fn(|i| if has_series[i] { None } else { trials[i].gust });
+        let gust = |f: &dyn Fn(&OneMinusCosineGust) -> f64| -> [f64; W] {
+            std::array::from_fn(|i| own_gust[i].as_ref().map_or(0.0, f))
         };
-        let has_gust = std::array::from_fn(|i| trials[i].gust.is_some());
-        let has_turbulence = std::array::from_fn(|i| trials[i].turbulence.is_some());
+        let has_gust = std::array::from_fn(|i| own_gust[i].is_some());
+        let turbulence: [Option<&'a [Vec2]>; W] =
+            std::array::from_fn(|i| series[i].map_or(trials[i].turbulence, |s| Some(s.wind_mps())));
+        let has_turbulence = std::array::from_fn(|i| turbulence[i].is_some());
+        let estimate: [&'a [Vec2]; W] = std::array::from_fn(|i| series[i].map_or(&[][..], |s| s.estimate_mps()));
+        let has_estimate = std::array::from_fn(|i| !estimate[i].is_empty());
+        let mean = |i: usize| if has_series[i] { Vec2::new(-0.0, -0.0) } else { trials[i].wind_mps };
         Self {
             px: std::array::from_fn(|i| trials[i].initial.position_m.x),
             py: std::array::from_fn(|i| trials[i].initial.position_m.y),
@@ -197,8 +221,8 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             hy: std::array::from_fn(|i| heading[i].y),
             psi: std::array::from_fn(|i| trials[i].initial.heading_rad),
             bank: [0.0; W],
-            wx: std::array::from_fn(|i| trials[i].wind_mps.x),
-            wy: std::array::from_fn(|i| trials[i].wind_mps.y),
+            wx: std::array::from_fn(|i| mean(i).x),
+            wy: std::array::from_fn(|i| mean(i).y),
             has_gust,
             gust_onset_s: gust(&|g| g.onset_s),
             gust_duration_s: gust(&|g| g.duration_s),
@@ -206,13 +230,18 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             gust_dx: gust(&|g| g.direction.x),
             gust_dy: gust(&|g| g.direction.y),
             gust_ramp: std::array::from_fn(|i| {
-                trials[i].gust.is_some_and(|g| g.shape == crate::wind::GustShape::RampHold)
+                own_gust[i].is_some_and(|g| g.shape == crate::wind::GustShape::RampHold)
             }),
             any_gust: has_gust.iter().any(|&g| g),
-            gusts: std::array::from_fn(|i| trials[i].gust),
-            turbulence: std::array::from_fn(|i| trials[i].turbulence.unwrap_or(&[])),
+            gusts: own_gust,
+            turbulence: std::array::from_fn(|i| turbulence[i].unwrap_or(&[])),
             has_turbulence,
             any_turbulence: has_turbulence.iter().any(|&t| t),
+            estimate,
+            has_estimate,
+            any_estimate: has_estimate.iter().any(|&e| e),
+            has_series,
+            series_gust: std::array::from_fn(|i| series[i].map_or(&[][..], |s| s.gust_mps())),
             active: [true; W],
             law_state: [S::default(); W],
             steps: [0.0; W],
@@ -300,6 +329,30 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
         (x, y)
     }
 
+    /// What each lane's law is told at step `k` where it is not the truth
+    /// (a `WindSeries`' estimate; 0 for the other lanes, which the select
+    /// in the lane loop discards): a scalar gather, as [`Self::turbulence_at`].
+    #[inline(always)]
+    fn estimate_at(&self, k: u64) -> ([f64; W], [f64; W]) {
+        let (mut x, mut y) = ([0.0; W], [0.0; W]);
+        if self.any_estimate {
+            for i in 0..W {
+                if self.has_estimate[i] {
+                    let v = self.estimate[i][k as usize];
+                    (x[i], y[i]) = (v.x, v.y);
+                }
+            }
+        }
+        (x, y)
+    }
+
+    /// Lane `i`'s gust signal at step `k` given its own gust's speed `own`
+    /// (`WindModel::gust_speed_mps`: one gust's |speed|, or a series').
+    #[inline(always)]
+    fn gust_signal(&self, i: usize, k: usize, own: f64) -> f64 {
+        if self.has_series[i] { self.series_gust[i].get(k).copied().unwrap_or(0.0) } else { own.abs() }
+    }
+
     /// Step `k` of every lane (a diverged lane is left as it is); with
     /// `RECORD`, what each lane's observer is to see of the step goes to
     /// `seen` (`Lane::step` in `simulate.rs` records it at once; the group
@@ -323,13 +376,14 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
         let t = k as f64 * dt;
         let gust = if self.any_gust { self.gust_speed(t) } else { [0.0; W] };
         let (tx, ty) = self.turbulence_at(k);
+        let (ex, ey) = self.estimate_at(k);
         let umax = s.u_max_mps2;
         let roll =
             s.roll.unwrap_or(RollSetup { bank_limit_rad: f64::INFINITY, lag: false, decay: 0.0, mean_weight: 0.0 });
         if RECORD {
             // The state at the start of the step.
             (seen.px, seen.py, seen.hx, seen.hy, seen.psi) = (self.px, self.py, self.hx, self.hy, self.psi);
-            seen.gust = gust;
+            seen.gust = std::array::from_fn(|i| self.gust_signal(i, k as usize, gust[i]));
         }
         // What the second loop reads (ROLL only): the wind, the mean bank, alive.
         let mut wx = [0.0; W];
@@ -341,9 +395,11 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             let c = Vec2::new(self.hx[i], self.hy[i]);
             // `TrialWind::wind_mps`: the mean, then the gust, then the
             // turbulence (`SteadyWithGusts` with one gust, `ConstantWind`
-            // without either).
+            // without either; a series' wind on −0); the law is told the
+            // estimate (`TrialWind::estimate_mps`).
             let w = self.wind(i, gust[i], tx[i], ty[i]);
-            let input = s.input(p, c, w);
+            let estimate = if self.has_estimate[i] { Vec2::new(ex[i], ey[i]) } else { w };
+            let input = s.input(p, c, w, estimate);
             let d = input.cross_track_m;
             let alive = self.active[i] & (d.abs() <= s.divergence_limit_m);
             let mut state = self.law_state[i];
@@ -472,11 +528,15 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             let t = self.steps[i] * s.dt_s;
             let p = Vec2::new(self.px[i], self.py[i]);
             let c = Vec2::new(self.hx[i], self.hy[i]);
+            let n = self.steps[i] as usize;
             let gust = self.gusts[i].map_or(0.0, |g| g.speed_mps(t));
             // The final state's turbulence sample (the series has it: K + 1 samples).
-            let turb = if self.has_turbulence[i] { self.turbulence[i][self.steps[i] as usize] } else { Vec2::ZERO };
+            let turb = if self.has_turbulence[i] { self.turbulence[i][n] } else { Vec2::ZERO };
             let w = self.wind(i, gust, turb.x, turb.y);
-            let input = s.input(p, c, w);
+            // The estimate's call here is the scalar loop's next one (`WindSeries`).
+            let estimate = if self.has_estimate[i] { self.estimate[i][n] } else { w };
+            let gust = self.gust_signal(i, n, gust);
+            let input = s.input(p, c, w, estimate);
             let (vg, d) = (input.ground_velocity_mps, input.cross_track_m);
             // The lane's state as the last step left it; the copy is dropped
             // (the scalar loop's extra call changes no result either).
@@ -593,13 +653,13 @@ struct Seen {
     vg: Vec2,
     u_raw: f64,
     u: f64,
-    /// The gust's speed (0 without one).
+    /// The gust signal (`WindModel::gust_speed_mps`: one gust's |speed|, 0 without one).
     gust: f64,
 }
 
 impl Seen {
     /// `Lane::sample` in `simulate.rs` on a line: leg 0, not on a loiter;
-    /// the gust as `gust_speed_of` gives one gust's speed, |speed|.
+    /// the gust signal as `WindModel::gust_speed_mps` gives it.
     #[inline(always)]
     fn sample(&self, t: f64, s: &Setup, tangent: Vec2) -> Sample {
         Sample {
@@ -616,7 +676,7 @@ impl Seen {
             path_tangent: tangent,
             airspeed_mps: s.airspeed_mps,
             ground_velocity_mps: self.vg,
-            gust_mps: self.gust.abs(),
+            gust_mps: self.gust,
             leg: 0,
             on_loiter: false,
         }

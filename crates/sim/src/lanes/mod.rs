@@ -52,6 +52,9 @@ mod plos;
 #[cfg(test)]
 mod tests;
 mod vector_field;
+mod wind_series;
+#[cfg(test)]
+mod wind_tests;
 
 pub use aogl::AoglLanes;
 pub use carrot::CarrotLanes;
@@ -63,6 +66,7 @@ pub use nlgl::NlglLanes;
 pub use npfg::NpfgLanes;
 pub use plos::PlosLanes;
 pub use vector_field::VectorFieldLanes;
+pub use wind_series::WindSeries;
 
 use crate::metrics::TrialMetrics;
 use crate::record::{NoRecord, Observer};
@@ -88,6 +92,10 @@ pub struct LineTrial<'a> {
     /// velocity at every step and at the final state, sample k at t = k·dt,
     /// at least K + 1 samples for K steps (`DrydenTurbulence::velocity_series`).
     pub turbulence: Option<&'a [Vec2]>,
+    /// The trial's whole wind as series ([`WindSeries`]: a time-varying
+    /// mean, several gusts, an estimate error): when present the lane reads
+    /// it, and `wind_mps`, `gust` and `turbulence` are ignored.
+    pub wind_series: Option<&'a WindSeries>,
 }
 
 /// Why a set of trials cannot run in the lanes.
@@ -105,6 +113,8 @@ pub enum LaneError {
     LineAngle(f64),
     #[error("a turbulence series of {len} samples is shorter than the trial's {steps} steps and its final state")]
     TurbulenceSeries { len: usize, steps: u64 },
+    #[error("a wind series of {len} samples is shorter than the trial's {steps} steps and its final state")]
+    WindSeries { len: usize, steps: u64 },
 }
 
 /// The group-wide set-up of line trials in the lanes, checked once: the
@@ -186,7 +196,7 @@ impl LineLanes {
     /// Flies one group of W trials of `law` to the end.
     ///
     /// Panics when `law.supports_line` refuses the line (the caller checks)
-    /// or a turbulence series has fewer than [`Self::steps`] + 1 samples.
+    /// or a turbulence or wind series has fewer than [`Self::steps`] + 1 samples.
     pub fn fly<L: LaneLaw, const W: usize>(&self, law: &L, trials: &[LineTrial<'_>; W]) -> [TrialMetrics; W] {
         self.fly_observed(law, trials, &mut [NoRecord; W])
     }
@@ -205,6 +215,9 @@ impl LineLanes {
         for t in trials {
             if let Some(s) = t.turbulence {
                 assert!(s.len() as u64 > self.setup.steps, "a turbulence series covers every step and the final state");
+            }
+            if let Some(s) = t.wind_series {
+                assert!(s.len() as u64 > self.setup.steps, "a wind series covers every step and the final state");
             }
         }
         dispatch::fly_group(self.isa, &self.setup, law, trials, observers)
@@ -230,6 +243,11 @@ pub fn simulate_line_trials<L: LaneLaw, const W: usize>(
         trials.iter().filter_map(|t| t.turbulence.map(<[Vec2]>::len)).find(|&n| (n as u64) <= lanes.steps())
     {
         return Err(LaneError::TurbulenceSeries { len, steps: lanes.steps() });
+    }
+    if let Some(len) =
+        trials.iter().filter_map(|t| t.wind_series.map(WindSeries::len)).find(|&n| (n as u64) <= lanes.steps())
+    {
+        return Err(LaneError::WindSeries { len, steps: lanes.steps() });
     }
     let mut out = Vec::with_capacity(trials.len());
     for chunk in trials.chunks(W) {

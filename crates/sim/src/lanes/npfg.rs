@@ -17,8 +17,9 @@
 //! NPFG keeps no state between steps that the lanes need: its last output
 //! feeds only `airspeed_command_mps`, which the step loop reads for a vehicle
 //! with airspeed dynamics, and `LineLanes::new` refuses those (the lanes fly
-//! constant airspeed). The wind it reads is the truth (`LaneInput::wind_mps`;
-//! the runner sends no trial with an estimate error to the lanes). The
+//! constant airspeed). The wind it reads is the estimate (`LaneInput::wind_mps`:
+//! the truth, or a `WindSeries`' estimate with its errors), the ground
+//! velocity the truth's, as the scalar law reads them. The
 //! sines are `vmath::sin_cos_bounded`, the scalar law's `vmath::sin`/`sin_cos`
 //! bit for bit since every argument is in [0, π/2] or NaN; `hypot` is
 //! `vmath::hypot` in both.
