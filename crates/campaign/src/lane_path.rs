@@ -15,13 +15,18 @@
 //! - the vehicle has no airspeed dynamics (the roll-lag plant is modelled)
 //!   and an applied command turns less than 0.1 rad per step
 //!   (`LineLanes::new`);
-//! - per trial: a steady mean wind with at most one gust and optional
-//!   Dryden turbulence, no estimate error, perfect navigation (a block
-//!   holding any other trial flies in the scalar loop). The turbulence is a
-//!   function of time only: the block computes each trial's series once
-//!   (`TrialWind::turbulence_series`, the scalar model's own arithmetic from
-//!   the trial's `turb_u` / `turb_v` streams, final state included) and
-//!   every lane law of the block reads it.
+//! - per trial: perfect navigation (a block holding any other trial flies
+//!   in the scalar loop), and any wind. The wind is a function of time
+//!   only, so the block computes it once per trial for every lane law of
+//!   the block, final state included, with the scalar model's own
+//!   arithmetic: a steady mean with at most one gust and no estimate error
+//!   (the shipped steady campaigns) is the lanes' own kind, the gust's
+//!   cosine computed in the lane loop and only the Dryden turbulence as a
+//!   series (`TrialWind::turbulence_series`, from the trial's `turb_u` /
+//!   `turb_v` streams); any other (a ramped or re-drawn mean, several
+//!   gusts, an estimate error: wind-estimate-error) is a `WindSeries`, the
+//!   trial's `TrialWind` called at the scalar loop's times (true wind,
+//!   what the law is told, the gust signal).
 //!
 //! The lanes give the scalar loop's bits (tested on whole campaigns below and
 //! law by law in crosswind-sim), so the choice changes the speed only, never a
@@ -38,7 +43,7 @@ use crate::trial::{
 use crosswind_core::{Path, Vec2};
 use crosswind_sim::lanes::{
     AoglLanes, CarrotLanes, Isa, L1Lanes, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, NpfgLanes, PlosLanes,
-    VectorFieldLanes,
+    VectorFieldLanes, WindSeries,
 };
 use crosswind_sim::requirement::TrialMonitors;
 use crosswind_sim::wind::MeanWind;
@@ -153,16 +158,25 @@ fn lanes_turned_off() -> bool {
     std::env::var_os(LANES_ENV).is_some_and(|v| v == "off" || v == "0")
 }
 
-/// The trial as the lanes take it, when its wind and navigation are of the
-/// kind they model; its turbulence series is the caller's to attach.
-fn line_trial(wind: &CampaignWind, nav: &CampaignNavigation, initial: InitialState) -> Option<LineTrial<'static>> {
-    if nav.is_some() || wind.estimate.is_some() || wind.gusts.len() > 1 {
+/// The trial as the lanes take it, when its navigation is of the kind they
+/// model, and whether its wind is to be a [`WindSeries`] (not the lanes'
+/// own kind: steady, at most one gust, no estimate error); its series
+/// (turbulence or whole wind) are the caller's to attach.
+fn line_trial(
+    wind: &CampaignWind,
+    nav: &CampaignNavigation,
+    initial: InitialState,
+) -> Option<(LineTrial<'static>, bool)> {
+    if nav.is_some() {
         return None;
     }
-    let MeanWind::Steady(wind_mps) = wind.mean else {
-        return None;
-    };
-    Some(LineTrial { initial, wind_mps, gust: wind.gusts.first().copied(), turbulence: None })
+    let bare = LineTrial { initial, wind_mps: Vec2::ZERO, gust: None, turbulence: None, wind_series: None };
+    match wind.mean {
+        MeanWind::Steady(wind_mps) if wind.estimate.is_none() && wind.gusts.len() <= 1 => {
+            Some((LineTrial { wind_mps, gust: wind.gusts.first().copied(), ..bare }, false))
+        }
+        _ => Some((bare, true)),
+    }
 }
 
 /// Puts a wave's trials in the order in which they are cut into blocks: by
@@ -203,11 +217,21 @@ pub fn run_input_block(
     if bare.len() < inputs.len() {
         return scalar_block(campaign, inputs);
     }
-    // Once per trial for every lane law (the scalar loop regenerates it per
-    // law); the models are left reset for the block's scalar laws.
-    let series: Vec<Option<Vec<Vec2>>> = winds.iter_mut().map(|w| w.turbulence_series(&campaign.sim)).collect();
-    let trials: Vec<LineTrial<'_>> =
-        bare.iter().zip(&series).map(|(t, s)| LineTrial { turbulence: s.as_deref(), ..*t }).collect();
+    // Once per trial for every lane law (the scalar loop regenerates them
+    // per law); the models are left reset for the block's scalar laws.
+    let turbulence: Vec<Option<Vec<Vec2>>> = winds
+        .iter_mut()
+        .zip(&bare)
+        .map(|(w, (_, whole))| if *whole { None } else { w.turbulence_series(&campaign.sim) })
+        .collect();
+    let whole: Vec<Option<WindSeries>> =
+        winds.iter_mut().zip(&bare).map(|(w, (_, whole))| whole.then(|| WindSeries::new(w, &campaign.sim))).collect();
+    let trials: Vec<LineTrial<'_>> = bare
+        .iter()
+        .zip(&turbulence)
+        .zip(&whole)
+        .map(|(((t, _), s), w)| LineTrial { turbulence: s.as_deref(), wind_series: w.as_ref(), ..*t })
+        .collect();
     let padded: [LineTrial<'_>; BLOCK] = std::array::from_fn(|i| trials.get(i).copied().unwrap_or(trials[0]));
     let n = trials.len();
     // Monitors only for named requirements: the implicit one is read off the metrics.
@@ -478,5 +502,82 @@ mod tests {
         assert!(calm.inputs.turbulence.is_none());
         let (a, b) = (run_trial(&c, 3).unwrap(), run_trial(&calm, 3).unwrap());
         assert_ne!(a.metrics[0].effort_u2, b.metrics[0].effort_u2);
+    }
+
+    /// Blocks of `drawn` (ordered for blocks) are the single trials, margins included.
+    fn blocks_are_single_trials(c: &Campaign, plan: &LanePlan, mut drawn: Vec<TrialInputs>) {
+        order_for_blocks(&mut drawn);
+        for chunk in drawn.chunks(BLOCK) {
+            let out = run_input_block(c, plan, chunk.to_vec()).unwrap();
+            assert_eq!(out.len(), chunk.len());
+            for (r, i) in out.iter().zip(chunk) {
+                let alone = run_trial(c, i.trial).unwrap();
+                for (a, b) in r.metrics.iter().zip(&alone.metrics) {
+                    assert_eq!(a.bits(), b.bits(), "{}: trial {}", c.name, i.trial);
+                }
+                for (a, b) in r.margins.iter().flatten().zip(alone.margins.iter().flatten()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{}: trial {}", c.name, i.trial);
+                }
+                assert_eq!(*r, alone, "{}: trial {}", c.name, i.trial);
+            }
+        }
+    }
+
+    #[test]
+    fn wind_estimate_error_blocks_are_the_single_trials_bit_for_bit() {
+        // A ramped mean, an estimate error (scale, bias, lag), light
+        // turbulence, roll lag: NPFG, AOGL and NLGL in the lanes on each
+        // trial's `WindSeries`. Two full blocks and a short one.
+        let c = load("wind-estimate-error.toml", |t| t);
+        let plan = LanePlan::for_campaign(&c).expect("wind-estimate-error flies in the lanes");
+        assert_eq!((plan.lane_laws(), c.laws.len()), (3, 3));
+        let drawn: Vec<TrialInputs> = (0..37).map(|t| TrialInputs::draw(&c, t)).collect();
+        for i in &drawn {
+            let wind = i.wind_model(&c).unwrap();
+            assert!(matches!(wind.mean, MeanWind::Ramp { .. }) && wind.estimate.is_some());
+            assert!(line_trial(&wind, &i.navigation_model(&c).unwrap(), i.initial_state(&c)).unwrap().1);
+        }
+        blocks_are_single_trials(&c, &plan, drawn);
+        // With requirements (hold, saturation; recover reads a gust signal of 0).
+        let reqs = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/turbulence-line.toml"),
+        )
+        .unwrap();
+        let reqs = reqs.split_once("[[requirement]]").unwrap().1.to_string();
+        let monitored = load("wind-estimate-error.toml", |t| format!("{t}\n[[requirement]]{reqs}"));
+        assert_eq!(monitored.requirements.len(), 3);
+        let plan = LanePlan::for_campaign(&monitored).unwrap();
+        blocks_are_single_trials(&monitored, &plan, (100..120).map(|t| TrialInputs::draw(&monitored, t)).collect());
+    }
+
+    #[test]
+    fn redrawn_means_and_several_gusts_fly_in_the_lanes_bit_for_bit() {
+        // turbulence-line with three gusts per trial and a mean re-drawn
+        // every 20 s, its requirements (recover reads the norm of the three
+        // gusts' sum), beside blocks mixing steady one-gust trials (the lanes'
+        // own kind) with series trials: both shipped variants in one plan.
+        let c = load("turbulence-line.toml", |t| {
+            t.replace("[gust]\n", "[gust]\ncount = 3\n")
+                .replace("[turbulence]", "[wind_schedule]\ntype = \"redraw\"\nperiod_s = 20.0\n\n[turbulence]")
+        });
+        let plan = LanePlan::for_campaign(&c).unwrap();
+        assert_eq!(plan.lane_laws(), 3);
+        let drawn: Vec<TrialInputs> = (0..20).map(|t| TrialInputs::draw(&c, t)).collect();
+        for i in &drawn {
+            let wind = i.wind_model(&c).unwrap();
+            assert!(matches!(wind.mean, MeanWind::Redraw { .. }) && wind.gusts.len() == 3);
+        }
+        blocks_are_single_trials(&c, &plan, drawn);
+        // A block of series trials and the lanes' own kind together.
+        let shipped = load("turbulence-line.toml", |t| t);
+        let mut mixed: Vec<TrialInputs> = (0..8).map(|t| TrialInputs::draw(&shipped, t)).collect();
+        let gusty = load("turbulence-line.toml", |t| t.replace("[gust]\n", "[gust]\ncount = 2\n"));
+        mixed.extend((8..16).map(|t| TrialInputs::draw(&gusty, t)));
+        let plan = LanePlan::for_campaign(&shipped).unwrap();
+        let out = run_input_block(&shipped, &plan, mixed.clone()).unwrap();
+        assert_eq!(mixed.iter().filter(|i| i.gusts.len() == 2).count(), 8);
+        for (r, i) in out.iter().zip(&mixed) {
+            assert_eq!(*r, crate::trial::run_inputs(&shipped, i.clone()).unwrap(), "trial {}", i.trial);
+        }
     }
 }
