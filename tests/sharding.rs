@@ -432,3 +432,61 @@ direction_deg = { dist = "circle" }
         assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{f}");
     }
 }
+
+/// The same for winds the lanes read as a `WindSeries`: a ramped mean, two
+/// gusts, an estimate error with a lag (NPFG reads it), turbulence and roll
+/// lag, with requirements (recover reads the two gusts' signal): the lanes
+/// and `CROSSWIND_LANES=off` write the same bytes.
+#[test]
+fn lanes_with_wind_series_write_the_scalar_bytes() {
+    let tmp = TempDir::new("lanes-wind-series");
+    let text = campaign(600)
+        .replace("duration_s = 2.0", "duration_s = 8.0")
+        .replace(
+            "min_turn_radius_m = 75.0",
+            "min_turn_radius_m = 75.0\nroll = { time_constant_s = 0.5, bank_limit_deg = 35.0 }",
+        )
+        .replace("[sample]", "[[law]]\nlaw = \"npfg\"\n\n[sample]")
+        + r#"
+[wind_schedule]
+type = "ramp"
+to_speed_mps = { dist = "uniform", min = 10.0, max = 15.0 }
+start_s = { dist = "uniform", min = 1.0, max = 5.0 }
+duration_s = 2.0
+
+[wind_estimate]
+scale = { dist = "uniform", min = 0.7, max = 1.3 }
+direction_bias_deg = { dist = "uniform", min = -30.0, max = 30.0 }
+lag_s = { dist = "uniform", min = 0.0, max = 3.0 }
+
+[turbulence]
+altitude_m = 100.0
+severity = "light"
+
+[gust]
+count = 2
+amplitude_mps = { dist = "uniform", min = 0.0, max = 5.0 }
+onset_s = { dist = "uniform", min = 1.0, max = 6.0 }
+duration_s = { dist = "uniform", min = 0.5, max = 3.0 }
+direction_deg = { dist = "circle" }
+
+[[requirement]]
+name = "recover"
+spec = "always (gust > 0.5 -> eventually[0, 2] always[0, 1] (abs(d) <= band))"
+"#;
+    let file = write_campaign(tmp.path(), &text);
+    let lanes = tmp.path().join("lanes");
+    run_ok(&file, &lanes, &["--threads", "2"]);
+    let out = tmp.path().join("scalar");
+    let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
+        .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", "2"])
+        .current_dir(root())
+        .env("CI", "1")
+        .env("CROSSWIND_LANES", "off")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["trials.parquet", "summary.parquet", "requirements.parquet"] {
+        assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{f}");
+    }
+}
