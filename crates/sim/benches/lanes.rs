@@ -11,17 +11,21 @@
 //! 100 m) on every trial: today's loop generates the turbulence as it flies,
 //! once per law (as the campaign's scalar path does); the lanes read series
 //! computed once outside the timed loop (as a campaign block computes them
-//! once for all its lane laws).
+//! once for all its lane laws). The `*_series_*` benches fly them with
+//! wind-estimate-error's wind instead: the mean ramps from its speed to
+//! 15–20 m/s over 15 s, an estimate error (scale 0.7–1.3, bias ±30°, lag
+//! 0–5 s), light turbulence, the roll-lag plant; the lanes read each trial's
+//! `WindSeries`, computed once outside the timed loop.
 
 use crosswind_core::guidance::{Aogl, Carrot, L1, L1Preset, Lqr, Nlgl, Npfg, Plos, VectorField};
 use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
 use crosswind_sim::lanes::{
     AoglLanes, CarrotLanes, Isa, L1Lanes, LaneLaw, LineTrial, LqrLanes, NlglLanes, NpfgLanes, PlosLanes,
-    VectorFieldLanes, simulate_line_trials,
+    VectorFieldLanes, WindSeries, simulate_line_trials,
 };
 use crosswind_sim::noise::SplitMixGaussian;
 use crosswind_sim::vehicle::RollDynamics;
-use crosswind_sim::wind::{DrydenParams, DrydenTurbulence, MeanWind, Severity, TrialWind};
+use crosswind_sim::wind::{DrydenParams, DrydenTurbulence, MeanWind, Severity, TrialWind, WindEstimateError};
 use crosswind_sim::{ConstantWind, InitialState, SimConfig, TrialMetrics, VehicleParams, simulate_lanes};
 use divan::black_box;
 use divan::counter::ItemsCount;
@@ -191,6 +195,90 @@ macro_rules! rollturb_benches {
     };
 }
 
+/// Trial k's wind-estimate-error wind: the mean ramps from the trial's
+/// wind to 15–20 m/s over 15 s from 20–50 s on, an estimate error, light
+/// turbulence along the mean.
+fn series_wind(k: usize, t: &LineTrial) -> TrialWind<SplitMixGaussian> {
+    let (cfg, _) = setup();
+    let frac = |a: f64| (k as f64 * a).fract();
+    let mean = MeanWind::Ramp {
+        direction: t.wind_mps.try_normalize().unwrap_or(Vec2::new(1.0, 0.0)),
+        from_mps: t.wind_mps.norm(),
+        to_mps: 15.0 + 5.0 * frac(0.381_966_011_2),
+        start_s: 20.0 + 30.0 * frac(0.236_067_977_5),
+        duration_s: 15.0,
+    };
+    let estimate = WindEstimateError::new(
+        0.7 + 0.6 * frac(0.145_898_033_7),
+        (60.0 * frac(0.090_169_943_7) - 30.0).to_radians(),
+        5.0 * frac(0.055_728_090_0),
+        cfg.dt_s(),
+    );
+    let p = DrydenParams::low_altitude(100.0, Severity::Light.w20_mps(), 25.0);
+    let (u, v) = (SplitMixGaussian::new(2 * k as u64), SplitMixGaussian::new(2 * k as u64 + 1));
+    let turbulence = DrydenTurbulence::new(p, cfg.dt_s(), mean.initial_direction_rad(), u, v).unwrap();
+    TrialWind::new(mean, vec![], Some(turbulence), Some(estimate))
+}
+
+/// Today's path with wind-estimate-error's wind: groups of four, each wind
+/// computed as it flies.
+fn today_series<L: GuidanceLaw + Clone>(law: &L, t: &[LineTrial]) -> f64 {
+    let (cfg, line) = setup();
+    let path = Path::Line(line);
+    let mut sum = 0.0;
+    for (c, g) in t.chunks(4).enumerate() {
+        let mut winds: [TrialWind<SplitMixGaussian>; 4] = std::array::from_fn(|i| series_wind(4 * c + i, &g[i]));
+        let inits: [InitialState; 4] = std::array::from_fn(|i| g[i].initial);
+        let mut laws: [L; 4] = std::array::from_fn(|_| law.clone());
+        let m: [TrialMetrics; 4] = simulate_lanes(&cfg, rolling(), &path, &mut laws, &mut winds, &inits);
+        sum += m.iter().map(|x| x.peak_abs_error_m).sum::<f64>();
+    }
+    sum
+}
+
+fn bench_today_series<L: GuidanceLaw + Clone>(b: divan::Bencher, law: L) {
+    let t = trials();
+    b.counter(ItemsCount::new(TRIALS * STEPS)).bench_local(|| today_series(black_box(&law), &t));
+}
+
+fn bench_soa_series<L: LaneLaw, const W: usize>(b: divan::Bencher, isa: Isa, law: L) {
+    if !isa.available() {
+        eprintln!("{} not available on this CPU: skipped", isa.name());
+        return;
+    }
+    let (cfg, line) = setup();
+    let base = trials();
+    let series: Vec<WindSeries> =
+        base.iter().enumerate().map(|(k, x)| WindSeries::new(&mut series_wind(k, x), &cfg)).collect();
+    let t: Vec<LineTrial> = base.iter().zip(&series).map(|(x, s)| LineTrial { wind_series: Some(s), ..*x }).collect();
+    b.counter(ItemsCount::new(TRIALS * STEPS)).bench_local(|| {
+        let m = simulate_line_trials::<L, W>(isa, &cfg, rolling(), &line, black_box(&law), &t).unwrap();
+        m.iter().map(|x| x.peak_abs_error_m).sum::<f64>()
+    });
+}
+
+/// One law's benches with wind-estimate-error's wind (a `WindSeries` in the lanes).
+macro_rules! series_benches {
+    ($today:ident, $baseline:ident, $avx2:ident, $avx512:ident, [$($w:literal),*], $law:expr, $lanes:path) => {
+        #[divan::bench]
+        fn $today(b: divan::Bencher) {
+            bench_today_series(b, $law);
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $baseline<const W: usize>(b: divan::Bencher) {
+            bench_soa_series::<_, W>(b, Isa::Baseline, $lanes(&$law));
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $avx2<const W: usize>(b: divan::Bencher) {
+            bench_soa_series::<_, W>(b, Isa::Avx2, $lanes(&$law));
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $avx512<const W: usize>(b: divan::Bencher) {
+            bench_soa_series::<_, W>(b, Isa::Avx512, $lanes(&$law));
+        }
+    };
+}
+
 /// ECC 2013 Table I's line setting (q22 = 5).
 fn lqr() -> Lqr {
     Lqr::new(1.0, 5.0, 1.0).unwrap()
@@ -293,4 +381,23 @@ rollturb_benches!(
     [8, 16],
     Nlgl::default(),
     NlglLanes::new
+);
+// wind-estimate-error's wind (ramp, estimate error, light turbulence, roll lag).
+series_benches!(
+    npfg_series_today_lanes4,
+    npfg_series_soa_baseline,
+    npfg_series_soa_avx2,
+    npfg_series_soa_avx512,
+    [8, 16],
+    Npfg::default(),
+    NpfgLanes::new
+);
+series_benches!(
+    aogl_series_today_lanes4,
+    aogl_series_soa_baseline,
+    aogl_series_soa_avx2,
+    aogl_series_soa_avx512,
+    [8, 16],
+    Aogl::default(),
+    AoglLanes::new
 );
