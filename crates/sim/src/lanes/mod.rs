@@ -20,7 +20,10 @@
 //! integrator is the lane's [`LaneLaw::State`], kept only while the lane
 //! flies) on a [`Line`], constant wind per trial plus an optional 1 − cos
 //! gust and optional Dryden turbulence (a precomputed series per trial,
-//! [`LineTrial::turbulence`]), the paper vehicle with or without the
+//! [`LineTrial::turbulence`]) or any other `TrialWind` — a ramped or
+//! re-drawn mean, several gusts, an estimate error — as precomputed series
+//! of its true wind, estimate and gust signal ([`WindSeries`],
+//! `wind_series.rs`), the paper vehicle with or without the
 //! roll-lag plant (no airspeed dynamics), perfect navigation; an observer
 //! per lane (`LineLanes::fly_observed`: requirement monitors) sees the
 //! scalar loop's samples. The campaign runner flies every flight of that

@@ -70,7 +70,7 @@ fn trial(k: usize, u: &mut Uniform, cfg: &SimConfig, turbulent: bool) -> Trial {
             from_mps: speed,
             to_mps: u.range(10.0, 20.0),
             start_s: u.range(2.0, 40.0),
-            duration_s: if k % 7 == 0 { 0.0 } else { u.range(1.0, 15.0) },
+            duration_s: if k.is_multiple_of(7) { 0.0 } else { u.range(1.0, 15.0) },
         },
         _ => MeanWind::Redraw {
             period_s: u.range(3.0, 20.0),
@@ -83,7 +83,7 @@ fn trial(k: usize, u: &mut Uniform, cfg: &SimConfig, turbulent: bool) -> Trial {
             duration_s: u.range(0.5, 8.0),
             amplitude_mps: u.range(0.0, 8.0),
             direction: Vec2::from_angle(TAU * u.next()),
-            shape: if (k + j) % 2 == 0 { GustShape::Pulse } else { GustShape::RampHold },
+            shape: if (k + j).is_multiple_of(2) { GustShape::Pulse } else { GustShape::RampHold },
         })
         .collect();
     let estimate = match (k / 12) % 3 {
@@ -284,8 +284,7 @@ fn a_group_mixing_series_and_fast_lanes_is_each_trials_bits() {
         .collect();
     assert!(lt.iter().filter(|x| x.wind_series.is_none() && x.gust.is_some()).count() >= 10);
     let npfg = Npfg::default();
-    let want: Vec<Vec<u64>> =
-        t.iter().map(|x| scalar(&cfg, rolling(), npfg.clone(), x, &mut NoRecord).bits()).collect();
+    let want: Vec<Vec<u64>> = t.iter().map(|x| scalar(&cfg, rolling(), npfg, x, &mut NoRecord).bits()).collect();
     for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
         let got = simulate_line_trials::<_, 16>(isa, &cfg, rolling(), &line(), &NpfgLanes::new(&npfg), &lt).unwrap();
         assert_eq!(bits(&got), want, "{isa:?}");
