@@ -46,6 +46,7 @@ fn trials() -> Vec<LineTrial<'static>> {
             wind_mps: ConstantWind::towards(12.5 * frac(k, 0.569_840_290_9), TAU * frac(k, 0.412_454_033_6)).wind_mps,
             gust: None,
             turbulence: None,
+            navigation: None,
         })
         .collect()
 }

@@ -22,7 +22,7 @@ pub mod wind;
 pub use course::Course;
 pub use metrics::{METRICS, MetricColumn, MetricType, MetricValue, TrialMetrics, TrialStatus};
 pub use mission_metrics::MissionMetrics;
-pub use navigation::{Navigation, NavigationNoise, NavigationNoiseParams, PerfectNavigation};
+pub use navigation::{Navigation, NavigationError, NavigationNoise, NavigationNoiseParams, PerfectNavigation};
 pub use noise::GaussianSource;
 pub use record::{NoRecord, Observer, Sample, TimeSeries};
 pub use simulate::{

@@ -54,6 +54,15 @@ impl<N: Navigation> Navigation for Option<N> {
     }
 }
 
+/// One step's navigation error: what the solution adds to the true
+/// position and ground velocity (`NavigationNoise::measure` returns
+/// p + position_m and v_ground + velocity_mps).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NavigationError {
+    pub position_m: Vec2,
+    pub velocity_mps: Vec2,
+}
+
 /// Error statistics of the navigation solution.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavigationNoiseParams {
@@ -135,11 +144,11 @@ impl<G: GaussianSource + Clone> NavigationNoise<G> {
         let x = g.next_standard_normal();
         Vec2::new(x, g.next_standard_normal())
     }
-}
 
-impl<G: GaussianSource + Clone> Navigation for NavigationNoise<G> {
+    /// The next step's errors (one [`Navigation::measure`] call's draws and
+    /// Gauss–Markov update).
     #[inline]
-    fn measure(&mut self, _time_s: f64, position_m: Vec2, ground_velocity_mps: Vec2) -> Option<(Vec2, Vec2)> {
+    fn next_error(&mut self) -> NavigationError {
         let (xp, xv) = (Self::draw(&mut self.position), Self::draw(&mut self.velocity));
         if self.started {
             self.error_position_m = self.error_position_m * self.a + xp * self.b_position;
@@ -149,7 +158,29 @@ impl<G: GaussianSource + Clone> Navigation for NavigationNoise<G> {
             self.error_velocity_mps = xv * self.params.velocity_sigma_mps;
             self.started = true;
         }
-        Some((position_m + self.error_position_m, ground_velocity_mps + self.error_velocity_mps))
+        NavigationError { position_m: self.error_position_m, velocity_mps: self.error_velocity_mps }
+    }
+
+    /// The errors of measurements 0 ..= `steps` after a reset: what
+    /// [`Navigation::measure`] adds at step k (one call per step the trial
+    /// flies) and, at index (steps flown), at the final sample (the loop's
+    /// one more call). The errors do not depend on the truth or the time,
+    /// so one series serves every law of the trial (the SIMD lane groups,
+    /// `crate::lanes`, as `DrydenTurbulence::velocity_series`). Starts from
+    /// and leaves the model reset.
+    pub fn error_series(&mut self, steps: u64) -> Vec<NavigationError> {
+        self.reset();
+        let series = (0..=steps).map(|_| self.next_error()).collect();
+        self.reset();
+        series
+    }
+}
+
+impl<G: GaussianSource + Clone> Navigation for NavigationNoise<G> {
+    #[inline]
+    fn measure(&mut self, _time_s: f64, position_m: Vec2, ground_velocity_mps: Vec2) -> Option<(Vec2, Vec2)> {
+        let e = self.next_error();
+        Some((position_m + e.position_m, ground_velocity_mps + e.velocity_mps))
     }
 
     fn reset(&mut self) {
@@ -261,6 +292,31 @@ mod tests {
         n.reset();
         let b = errors(&mut n, 1000, dt);
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn the_error_series_is_what_measure_adds_at_every_step() {
+        // White and correlated, σ = 0 too; awkward truths (−0, huge, tiny).
+        let truths = [
+            (Vec2::new(-0.0, 0.0), Vec2::new(0.0, -0.0)),
+            (Vec2::new(1e300, -3.5), Vec2::new(-1e-310, 25.0)),
+            (Vec2::new(100.0, -50.0), Vec2::new(20.0, 5.0)),
+        ];
+        for (sp, sv, tau) in [(2.0, 0.3, 0.0), (1.5, 0.2, 2.0), (0.0, 0.0, 0.0), (0.0, 0.4, 0.7)] {
+            let dt = 0.01;
+            let mut n = noise(sp, sv, tau, dt);
+            n.measure(0.0, Vec2::ZERO, Vec2::ZERO);
+            let series = n.error_series(500);
+            assert_eq!(series.len(), 501);
+            // Left reset: the next measurement is the series' first.
+            for (k, e) in series.iter().enumerate() {
+                let (p, v) = truths[k % truths.len()];
+                let (pm, vm) = n.measure(k as f64 * dt, p, v).unwrap();
+                let (want_p, want_v) = (p + e.position_m, v + e.velocity_mps);
+                let b = |x: Vec2| (x.x.to_bits(), x.y.to_bits());
+                assert_eq!((b(pm), b(vm)), (b(want_p), b(want_v)), "σ {sp} {sv} τ {tau}: step {k}");
+            }
+        }
     }
 
     #[test]

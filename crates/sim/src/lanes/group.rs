@@ -13,17 +13,20 @@
 
 use super::LineTrial;
 use crate::metrics::{MetricsAccumulator, TrialMetrics};
+use crate::navigation::NavigationError;
 use crate::record::{Observer, Sample};
 use crate::vehicle::G_MPS2;
 use crate::wind::OneMinusCosineGust;
 use crosswind_core::{Line, PathGeometry, Vec2, vmath};
 
-/// What a lane law reads at one step of one lane (the truth: the prototype
-/// has perfect navigation, as the paper).
+/// What a lane law reads at one step of one lane: the truth, or with
+/// navigation errors the solution p̂ = p + e_p, v̂ = v_ground + e_v and the
+/// line frame of p̂ (as `Lane::command` in `simulate.rs`); the heading, the
+/// airspeed and the wind stay the truth.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneInput {
     pub position_m: Vec2,
-    /// Foot of the perpendicular on the line.
+    /// Foot of the perpendicular on the line (from `position_m`).
     pub closest_m: Vec2,
     /// The line's origin, direction angle (as given, not wrapped) and unit
     /// tangent.
@@ -148,6 +151,9 @@ pub(crate) struct Group<'a, S: Copy, const W: usize> {
     turbulence: [&'a [Vec2]; W],
     has_turbulence: [bool; W],
     any_turbulence: bool,
+    // navigation errors: one precomputed series per lane (empty for none)
+    navigation: [&'a [NavigationError]; W],
+    has_navigation: [bool; W],
     // still flying (not diverged)
     active: [bool; W],
     // the law's state per lane (`LaneLaw::State`)
@@ -213,6 +219,8 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             turbulence: std::array::from_fn(|i| trials[i].turbulence.unwrap_or(&[])),
             has_turbulence,
             any_turbulence: has_turbulence.iter().any(|&t| t),
+            navigation: std::array::from_fn(|i| trials[i].navigation.unwrap_or(&[])),
+            has_navigation: std::array::from_fn(|i| trials[i].navigation.is_some()),
             active: [true; W],
             law_state: [S::default(); W],
             steps: [0.0; W],
@@ -300,11 +308,44 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
         (x, y)
     }
 
+    /// Each lane's navigation errors at step `k` (position x, y, velocity
+    /// x, y; 0 for lanes without): a scalar gather as [`Self::turbulence_at`].
+    #[inline(always)]
+    fn navigation_at(&self, k: u64) -> [[f64; W]; 4] {
+        let mut e = [[0.0; W]; 4];
+        for i in 0..W {
+            if self.has_navigation[i] {
+                let n = self.navigation[i][k as usize];
+                (e[0][i], e[1][i], e[2][i], e[3][i]) =
+                    (n.position_m.x, n.position_m.y, n.velocity_mps.x, n.velocity_mps.y);
+            }
+        }
+        e
+    }
+
+    /// What lane `i`'s law reads at `p`, `c` in the wind `w` given its
+    /// navigation errors `e` (`[ep_x, ep_y, ev_x, ev_y]`): `Lane::command`
+    /// in `simulate.rs` with `NavigationNoise::measure` — the line frame of
+    /// p + e_p (`Line::locate`, as [`Setup::input`]) and the ground velocity
+    /// (c·v + w) + e_v, in that order; the truth, selected, for a lane
+    /// without errors (not p + 0, which would turn a −0 into +0).
+    #[inline(always)]
+    fn navigated(&self, i: usize, s: &Setup, p: Vec2, c: Vec2, w: Vec2, e: [f64; 4]) -> LaneInput {
+        let nav = self.has_navigation[i];
+        let measured = p + Vec2::new(e[0], e[1]);
+        let x = s.input(if nav { measured } else { p }, c, w);
+        let vg = x.ground_velocity_mps;
+        let measured_vg = vg + Vec2::new(e[2], e[3]);
+        LaneInput { ground_velocity_mps: if nav { measured_vg } else { vg }, ..x }
+    }
+
     /// Step `k` of every lane (a diverged lane is left as it is); with
     /// `RECORD`, what each lane's observer is to see of the step goes to
     /// `seen` (`Lane::step` in `simulate.rs` records it at once; the group
     /// hands it over a chunk of steps at a time, [`fly`]). `ROLL`: the
-    /// vehicle has the roll-lag plant (`s.roll` is `Some`).
+    /// vehicle has the roll-lag plant (`s.roll` is `Some`). `NAV`: some lane
+    /// has navigation errors (the law's input is then [`Self::navigated`];
+    /// the divergence test, the metrics and the observers keep the truth's d).
     ///
     /// Without it, one lane loop. With it, the step's mean bank needs a
     /// tangent, whose huge-argument branch (`vmath::tan_lanes`) would stop
@@ -312,7 +353,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
     /// `tan_lanes`: up to the bank (wind, command, metrics, the bank's
     /// lag), then the arc.
     #[inline(always)]
-    fn step<L: LaneLaw<State = S>, const RECORD: bool, const ROLL: bool>(
+    fn step<L: LaneLaw<State = S>, const RECORD: bool, const ROLL: bool, const NAV: bool>(
         &mut self,
         k: u64,
         s: &Setup,
@@ -323,6 +364,7 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
         let t = k as f64 * dt;
         let gust = if self.any_gust { self.gust_speed(t) } else { [0.0; W] };
         let (tx, ty) = self.turbulence_at(k);
+        let nav = if NAV { self.navigation_at(k) } else { [[0.0; W]; 4] };
         let umax = s.u_max_mps2;
         let roll =
             s.roll.unwrap_or(RollSetup { bank_limit_rad: f64::INFINITY, lag: false, decay: 0.0, mean_weight: 0.0 });
@@ -345,6 +387,8 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             let w = self.wind(i, gust[i], tx[i], ty[i]);
             let input = s.input(p, c, w);
             let d = input.cross_track_m;
+            let input =
+                if NAV { self.navigated(i, s, p, c, w, [nav[0][i], nav[1][i], nav[2][i], nav[3][i]]) } else { input };
             let alive = self.active[i] & (d.abs() <= s.divergence_limit_m);
             let mut state = self.law_state[i];
             let u_raw = law.command(&mut state, &input);
@@ -478,6 +522,15 @@ impl<'a, S: Copy + Default, const W: usize> Group<'a, S, W> {
             let w = self.wind(i, gust, turb.x, turb.y);
             let input = s.input(p, c, w);
             let (vg, d) = (input.ground_velocity_mps, input.cross_track_m);
+            // The law reads the final measurement (the scalar loop's one more
+            // `measure`: index = steps flown); the sample keeps the truth.
+            let input = match self.navigation[i].get(self.steps[i] as usize) {
+                Some(e) if self.has_navigation[i] => {
+                    let e = [e.position_m.x, e.position_m.y, e.velocity_mps.x, e.velocity_mps.y];
+                    self.navigated(i, s, p, c, w, e)
+                }
+                _ => input,
+            };
             // The lane's state as the last step left it; the copy is dropped
             // (the scalar loop's extra call changes no result either).
             let mut state = self.law_state[i];
@@ -634,16 +687,21 @@ pub(crate) fn fly<L: LaneLaw, O: Observer, const W: usize>(
     trials: &[LineTrial<'_>; W],
     observers: &mut [O; W],
 ) -> [TrialMetrics; W] {
-    if s.roll.is_some() {
-        fly_with::<L, O, W, true>(s, law, trials, observers)
-    } else {
-        fly_with::<L, O, W, false>(s, law, trials, observers)
+    // Without navigation errors the lane loop is the one it was (no second
+    // frame, no selects).
+    let nav = trials.iter().any(|t| t.navigation.is_some());
+    match (s.roll.is_some(), nav) {
+        (true, true) => fly_with::<L, O, W, true, true>(s, law, trials, observers),
+        (true, false) => fly_with::<L, O, W, true, false>(s, law, trials, observers),
+        (false, true) => fly_with::<L, O, W, false, true>(s, law, trials, observers),
+        (false, false) => fly_with::<L, O, W, false, false>(s, law, trials, observers),
     }
 }
 
-/// [`fly`] with the roll-lag plant (`ROLL`) or without, decided per campaign.
+/// [`fly`] with the roll-lag plant (`ROLL`) or without, decided per
+/// campaign, and with navigation errors in some lane (`NAV`) or none.
 #[inline(always)]
-fn fly_with<L: LaneLaw, O: Observer, const W: usize, const ROLL: bool>(
+fn fly_with<L: LaneLaw, O: Observer, const W: usize, const ROLL: bool, const NAV: bool>(
     s: &Setup,
     law: &L,
     trials: &[LineTrial<'_>; W],
@@ -654,7 +712,7 @@ fn fly_with<L: LaneLaw, O: Observer, const W: usize, const ROLL: bool>(
         // `NoRecord`: no sample is kept (the branch is decided at compile time).
         let mut unused = SeenLanes::EMPTY;
         for k in 0..s.steps {
-            g.step::<L, false, ROLL>(k, s, law, &mut unused);
+            g.step::<L, false, ROLL, NAV>(k, s, law, &mut unused);
             if !g.any_active() {
                 break;
             }
@@ -669,7 +727,7 @@ fn fly_with<L: LaneLaw, O: Observer, const W: usize, const ROLL: bool>(
         let mut n = 0;
         let mut flying = true;
         while n < CHUNK && k < s.steps && flying {
-            g.step::<L, true, ROLL>(k, s, law, &mut seen[n]);
+            g.step::<L, true, ROLL, NAV>(k, s, law, &mut seen[n]);
             n += 1;
             k += 1;
             flying = g.any_active();

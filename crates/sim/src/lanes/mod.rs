@@ -21,7 +21,10 @@
 //! flies) on a [`Line`], constant wind per trial plus an optional 1 − cos
 //! gust and optional Dryden turbulence (a precomputed series per trial,
 //! [`LineTrial::turbulence`]), the paper vehicle with or without the
-//! roll-lag plant (no airspeed dynamics), perfect navigation; an observer
+//! roll-lag plant (no airspeed dynamics), perfect navigation or
+//! Gauss–Markov navigation errors (a precomputed series per trial,
+//! [`LineTrial::navigation`]: the law reads p + e_p and v_ground + e_v and
+//! their line frame, the metrics and observers the truth); an observer
 //! per lane (`LineLanes::fly_observed`: requirement monitors) sees the
 //! scalar loop's samples. The campaign runner flies every flight of that
 //! kind here and everything else in the scalar loop (`simulate.rs`,
@@ -44,6 +47,8 @@ mod dispatch;
 mod group;
 mod l1;
 mod lqr;
+#[cfg(test)]
+mod navigation_tests;
 mod nlgl;
 mod npfg;
 #[cfg(test)]
@@ -65,6 +70,7 @@ pub use plos::PlosLanes;
 pub use vector_field::VectorFieldLanes;
 
 use crate::metrics::TrialMetrics;
+use crate::navigation::NavigationError;
 use crate::record::{NoRecord, Observer};
 use crate::simulate::{InitialState, SimConfig};
 use crate::vehicle::{G_MPS2, VehicleParams};
@@ -75,8 +81,9 @@ use thiserror::Error;
 
 /// One trial of the lane workload.
 ///
-/// `Copy`: the turbulence is borrowed, so that the trials of a block share
-/// the series that the block computed once for every law.
+/// `Copy`: the turbulence and the navigation errors are borrowed, so that
+/// the trials of a block share the series that the block computed once for
+/// every law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineTrial<'a> {
     pub initial: InitialState,
@@ -88,6 +95,11 @@ pub struct LineTrial<'a> {
     /// velocity at every step and at the final state, sample k at t = k·dt,
     /// at least K + 1 samples for K steps (`DrydenTurbulence::velocity_series`).
     pub turbulence: Option<&'a [Vec2]>,
+    /// Optional navigation errors (as `NavigationNoise`): what the law's
+    /// position and ground velocity carry at every step and at the final
+    /// state, sample k at step k, at least K + 1 samples for K steps
+    /// (`NavigationNoise::error_series`); `None` is perfect navigation.
+    pub navigation: Option<&'a [NavigationError]>,
 }
 
 /// Why a set of trials cannot run in the lanes.
@@ -105,6 +117,8 @@ pub enum LaneError {
     LineAngle(f64),
     #[error("a turbulence series of {len} samples is shorter than the trial's {steps} steps and its final state")]
     TurbulenceSeries { len: usize, steps: u64 },
+    #[error("a navigation error series of {len} samples is shorter than the trial's {steps} steps and its final state")]
+    NavigationSeries { len: usize, steps: u64 },
 }
 
 /// The group-wide set-up of line trials in the lanes, checked once: the
@@ -186,7 +200,7 @@ impl LineLanes {
     /// Flies one group of W trials of `law` to the end.
     ///
     /// Panics when `law.supports_line` refuses the line (the caller checks)
-    /// or a turbulence series has fewer than [`Self::steps`] + 1 samples.
+    /// or a turbulence or navigation series has fewer than [`Self::steps`] + 1 samples.
     pub fn fly<L: LaneLaw, const W: usize>(&self, law: &L, trials: &[LineTrial<'_>; W]) -> [TrialMetrics; W] {
         self.fly_observed(law, trials, &mut [NoRecord; W])
     }
@@ -205,6 +219,9 @@ impl LineLanes {
         for t in trials {
             if let Some(s) = t.turbulence {
                 assert!(s.len() as u64 > self.setup.steps, "a turbulence series covers every step and the final state");
+            }
+            if let Some(s) = t.navigation {
+                assert!(s.len() as u64 > self.setup.steps, "a navigation series covers every step and the final state");
             }
         }
         dispatch::fly_group(self.isa, &self.setup, law, trials, observers)
@@ -230,6 +247,11 @@ pub fn simulate_line_trials<L: LaneLaw, const W: usize>(
         trials.iter().filter_map(|t| t.turbulence.map(<[Vec2]>::len)).find(|&n| (n as u64) <= lanes.steps())
     {
         return Err(LaneError::TurbulenceSeries { len, steps: lanes.steps() });
+    }
+    if let Some(len) =
+        trials.iter().filter_map(|t| t.navigation.map(<[NavigationError]>::len)).find(|&n| (n as u64) <= lanes.steps())
+    {
+        return Err(LaneError::NavigationSeries { len, steps: lanes.steps() });
     }
     let mut out = Vec::with_capacity(trials.len());
     for chunk in trials.chunks(W) {

@@ -79,6 +79,7 @@ fn trials() -> Vec<LineTrial<'static>> {
                 wind_mps: ConstantWind::towards(0.6 * a, TAU * a / 20.0).wind_mps,
                 gust,
                 turbulence: None,
+                navigation: None,
             }
         })
         .collect()

@@ -57,6 +57,7 @@ fn trials_in_wind(n: usize, seed: u64, gust_every: usize, max_wind_mps: f64) -> 
                 wind_mps: ConstantWind::towards(speed, dir).wind_mps,
                 gust,
                 turbulence: None,
+                navigation: None,
             }
         })
         .collect()
