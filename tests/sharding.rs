@@ -391,6 +391,42 @@ spec = "always (gust > 0.5 -> eventually[0, 2] always[0, 1] (abs(d) <= band))"
     }
 }
 
+/// Navigation errors (each trial's `[navigation]` Gauss–Markov series built
+/// once per block for the lane laws: AOGL, NLGL, LQR, L1, NPFG) with a
+/// requirement: the lanes and `CROSSWIND_LANES=off` write the same bytes.
+#[test]
+fn lanes_with_navigation_errors_write_the_scalar_bytes() {
+    let tmp = TempDir::new("lanes-nav");
+    let text = campaign(300).replace("duration_s = 2.0", "duration_s = 6.0").replace(
+        "[sample]",
+        "[[law]]\nlaw = \"lqr\"\nq22 = 5.0\n\n[[law]]\nlaw = \"l1\"\n\n[[law]]\nlaw = \"npfg\"\n\n[sample]",
+    ) + r#"
+[navigation]
+position_sigma_m = { dist = "uniform", min = 0.0, max = 3.0 }
+velocity_sigma_mps = { dist = "uniform", min = 0.0, max = 0.5 }
+correlation_s = { dist = "uniform", min = 0.0, max = 2.0 }
+
+[[requirement]]
+name = "hold"
+spec = "always[2, end] (abs(d) <= band)"
+"#;
+    let file = write_campaign(tmp.path(), &text);
+    let lanes = tmp.path().join("lanes");
+    run_ok(&file, &lanes, &["--threads", "2"]);
+    let out = tmp.path().join("scalar");
+    let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
+        .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", "2"])
+        .current_dir(root())
+        .env("CI", "1")
+        .env("CROSSWIND_LANES", "off")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["trials.parquet", "summary.parquet", "requirements.parquet"] {
+        assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{f}");
+    }
+}
+
 /// The same with the roll-lag plant and Dryden turbulence (each trial's
 /// series built once per block for the lane laws) and NPFG beside AOGL and
 /// NLGL in the scalar loop: the lanes and `CROSSWIND_LANES=off` write the

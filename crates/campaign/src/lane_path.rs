@@ -16,12 +16,14 @@
 //!   and an applied command turns less than 0.1 rad per step
 //!   (`LineLanes::new`);
 //! - per trial: a steady mean wind with at most one gust and optional
-//!   Dryden turbulence, no estimate error, perfect navigation (a block
-//!   holding any other trial flies in the scalar loop). The turbulence is a
-//!   function of time only: the block computes each trial's series once
-//!   (`TrialWind::turbulence_series`, the scalar model's own arithmetic from
-//!   the trial's `turb_u` / `turb_v` streams, final state included) and
-//!   every lane law of the block reads it.
+//!   Dryden turbulence, no estimate error, perfect navigation or the
+//!   `[navigation]` Gauss–Markov errors (a block holding any other trial
+//!   flies in the scalar loop; trials with and without errors share a
+//!   block). The turbulence and the navigation errors are functions of time
+//!   only: the block computes each trial's series once
+//!   (`TrialWind::turbulence_series` and `NavigationNoise::error_series`,
+//!   the scalar models' own arithmetic from the trial's streams, final
+//!   state included) and every lane law of the block reads them.
 //!
 //! The lanes give the scalar loop's bits (tested on whole campaigns below and
 //! law by law in crosswind-sim), so the choice changes the speed only, never a
@@ -42,7 +44,7 @@ use crosswind_sim::lanes::{
 };
 use crosswind_sim::requirement::TrialMonitors;
 use crosswind_sim::wind::MeanWind;
-use crosswind_sim::{InitialState, NoRecord, TrialMetrics};
+use crosswind_sim::{InitialState, NavigationError, NoRecord, TrialMetrics};
 
 /// Trials in one runner block: one lane group of this width per lane law
 /// (on AVX-512, two independent 8-wide chains per step, which measured 1.5×
@@ -153,16 +155,17 @@ fn lanes_turned_off() -> bool {
     std::env::var_os(LANES_ENV).is_some_and(|v| v == "off" || v == "0")
 }
 
-/// The trial as the lanes take it, when its wind and navigation are of the
-/// kind they model; its turbulence series is the caller's to attach.
-fn line_trial(wind: &CampaignWind, nav: &CampaignNavigation, initial: InitialState) -> Option<LineTrial<'static>> {
-    if nav.is_some() || wind.estimate.is_some() || wind.gusts.len() > 1 {
+/// The trial as the lanes take it, when its wind is of the kind they model
+/// (every campaign navigation is: none or `NavigationNoise`); its
+/// turbulence and navigation series are the caller's to attach.
+fn line_trial(wind: &CampaignWind, initial: InitialState) -> Option<LineTrial<'static>> {
+    if wind.estimate.is_some() || wind.gusts.len() > 1 {
         return None;
     }
     let MeanWind::Steady(wind_mps) = wind.mean else {
         return None;
     };
-    Some(LineTrial { initial, wind_mps, gust: wind.gusts.first().copied(), turbulence: None })
+    Some(LineTrial { initial, wind_mps, gust: wind.gusts.first().copied(), turbulence: None, navigation: None })
 }
 
 /// Puts a wave's trials in the order in which they are cut into blocks: by
@@ -193,7 +196,7 @@ pub fn run_input_block(
     let mut bare = Vec::with_capacity(inputs.len());
     for i in &inputs {
         let (wind, nav) = (i.wind_model(campaign)?, i.navigation_model(campaign)?);
-        let Some(t) = line_trial(&wind, &nav, i.initial_state(campaign)) else {
+        let Some(t) = line_trial(&wind, i.initial_state(campaign)) else {
             break;
         };
         bare.push(t);
@@ -206,8 +209,13 @@ pub fn run_input_block(
     // Once per trial for every lane law (the scalar loop regenerates it per
     // law); the models are left reset for the block's scalar laws.
     let series: Vec<Option<Vec<Vec2>>> = winds.iter_mut().map(|w| w.turbulence_series(&campaign.sim)).collect();
-    let trials: Vec<LineTrial<'_>> =
-        bare.iter().zip(&series).map(|(t, s)| LineTrial { turbulence: s.as_deref(), ..*t }).collect();
+    let errors: Vec<Option<Vec<NavigationError>>> =
+        navs.iter_mut().map(|n| n.as_mut().map(|n| n.error_series(campaign.sim.steps()))).collect();
+    let trials: Vec<LineTrial<'_>> = bare
+        .iter()
+        .zip(series.iter().zip(&errors))
+        .map(|(t, (s, e))| LineTrial { turbulence: s.as_deref(), navigation: e.as_deref(), ..*t })
+        .collect();
     let padded: [LineTrial<'_>; BLOCK] = std::array::from_fn(|i| trials.get(i).copied().unwrap_or(trials[0]));
     let n = trials.len();
     // Monitors only for named requirements: the implicit one is read off the metrics.
@@ -435,6 +443,49 @@ mod tests {
         // An orbit, a mission.
         assert!(LanePlan::for_campaign(&load("all-laws-orbit.toml", without_requirements)).is_none());
         assert!(LanePlan::for_campaign(&load("ecc-square-mission.toml", without_requirements)).is_none());
+    }
+
+    #[test]
+    fn navigation_noise_blocks_are_the_single_trials_bit_for_bit() {
+        // navigation-noise-line: AOGL, NLGL, LQR (q22 = 5), L1 and NPFG, all
+        // in the lanes, each trial's Gauss–Markov errors (σ_p up to 3 m, σ_v
+        // up to 0.5 m/s, τ up to 2 s, white near 0) one series per block.
+        let c = load("navigation-noise-line.toml", |t| t);
+        let plan = LanePlan::for_campaign(&c).expect("the navigation-noise line flies in the lanes");
+        assert_eq!((plan.lane_laws(), c.laws.len()), (5, 5));
+        let drawn: Vec<TrialInputs> = (0..40).map(|t| TrialInputs::draw(&c, t)).collect();
+        assert!(drawn.iter().all(|i| i.navigation_model(&c).unwrap().is_some()));
+        // Two full blocks and a short one (padded lanes).
+        for chunk in drawn.chunks(BLOCK) {
+            let out = run_input_block(&c, &plan, chunk.to_vec()).unwrap();
+            assert_eq!(out.len(), chunk.len());
+            for (r, i) in out.iter().zip(chunk) {
+                let alone = run_trial(&c, i.trial).unwrap();
+                for (a, b) in r.metrics.iter().zip(&alone.metrics) {
+                    assert_eq!(a.bits(), b.bits(), "trial {}", i.trial);
+                }
+                assert_eq!(*r, alone, "trial {}", i.trial);
+            }
+        }
+        // With requirements (monitored from the lanes' samples: the truth)
+        // and the roll-lag plant, with Dryden turbulence and a gust.
+        let monitored = load("navigation-noise-line.toml", |t| {
+            t.replace(
+                "min_turn_radius_m = 75.0",
+                "min_turn_radius_m = 75.0\nroll = { time_constant_s = 0.5, bank_limit_deg = 35.0 }",
+            ) + "\n[turbulence]\naltitude_m = 100.0\nseverity = [\"moderate\"]\n\n[gust]\namplitude_mps = { dist = \"uniform\", min = 0.0, max = 4.0 }\nonset_s = { dist = \"uniform\", min = 10.0, max = 40.0 }\nduration_s = { dist = \"uniform\", min = 2.0, max = 6.0 }\ndirection_deg = { dist = \"circle\" }\n\n[[requirement]]\nname = \"hold\"\nspec = \"always[5, end] (abs(d) <= band)\"\n\n[[requirement]]\nname = \"saturation\"\nspec = \"always (eventually[0, 1] (abs(u) < u_max))\"\n"
+        });
+        assert_eq!(monitored.requirements.len(), 2);
+        let plan = LanePlan::for_campaign(&monitored).expect("requirements, roll lag and turbulence fly in the lanes");
+        assert_eq!(plan.lane_laws(), 5);
+        let block = run_trial_block(&monitored, Some(&plan), 7, 16).unwrap();
+        for (i, r) in block.iter().enumerate() {
+            assert_eq!(*r, run_trial(&monitored, 7 + i as u64).unwrap(), "monitored: trial {}", 7 + i);
+        }
+        // Not vacuous: without its navigation errors the trial flies otherwise.
+        let perfect = load("navigation-noise-line.toml", |t| t.split("[navigation]").next().unwrap().to_string());
+        let (a, b) = (run_trial(&c, 3).unwrap(), run_trial(&perfect, 3).unwrap());
+        assert_ne!(a.metrics[2].effort_u2, b.metrics[2].effort_u2);
     }
 
     #[test]
