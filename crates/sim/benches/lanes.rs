@@ -11,7 +11,10 @@
 //! 100 m) on every trial: today's loop generates the turbulence as it flies,
 //! once per law (as the campaign's scalar path does); the lanes read series
 //! computed once outside the timed loop (as a campaign block computes them
-//! once for all its lane laws).
+//! once for all its lane laws). The `*_nav_*` benches fly them with
+//! navigation-noise-line's errors (Gauss–Markov, σ_p up to 3 m, σ_v up to
+//! 0.5 m/s, τ up to 2 s, every third trial white) on every trial: today's
+//! loop draws them as it flies, the lanes read `error_series` computed once.
 
 use crosswind_core::guidance::{Aogl, Carrot, L1, L1Preset, Lqr, Nlgl, Npfg, Plos, VectorField};
 use crosswind_core::{GuidanceLaw, Line, Path, Vec2};
@@ -22,7 +25,10 @@ use crosswind_sim::lanes::{
 use crosswind_sim::noise::SplitMixGaussian;
 use crosswind_sim::vehicle::RollDynamics;
 use crosswind_sim::wind::{DrydenParams, DrydenTurbulence, MeanWind, Severity, TrialWind};
-use crosswind_sim::{ConstantWind, InitialState, SimConfig, TrialMetrics, VehicleParams, simulate_lanes};
+use crosswind_sim::{
+    ConstantWind, InitialState, NavigationError, NavigationNoise, NavigationNoiseParams, SimConfig, TrialMetrics,
+    VehicleParams, simulate_lanes, simulate_lanes_with_navigation,
+};
 use divan::black_box;
 use divan::counter::ItemsCount;
 use std::f64::consts::{FRAC_PI_4, TAU};
@@ -293,4 +299,104 @@ rollturb_benches!(
     [8, 16],
     Nlgl::default(),
     NlglLanes::new
+);
+
+/// Trial k's navigation errors (navigation-noise-line's ranges, a Weyl sequence).
+fn nav(k: usize) -> NavigationNoise<SplitMixGaussian> {
+    let (cfg, _) = setup();
+    let frac = |a: f64| (k as f64 * a).fract();
+    let p = NavigationNoiseParams {
+        position_sigma_m: 3.0 * frac(0.323_606_797_7),
+        velocity_sigma_mps: 0.5 * frac(0.543_689_012_7),
+        correlation_time_s: if k % 3 == 0 { 0.0 } else { 2.0 * frac(0.271_828_182_8) },
+    };
+    let (a, b) = (SplitMixGaussian::new(2 * k as u64 + 50), SplitMixGaussian::new(2 * k as u64 + 51));
+    NavigationNoise::new(p, cfg.dt_s(), a, b).unwrap()
+}
+
+/// Today's path with navigation errors: groups of four, each model drawing
+/// its errors as the trial flies.
+fn today_nav<L: GuidanceLaw + Clone>(law: &L, t: &[LineTrial]) -> f64 {
+    let (cfg, line) = setup();
+    let path = Path::Line(line);
+    let mut sum = 0.0;
+    for (c, g) in t.chunks(4).enumerate() {
+        let mut winds: [ConstantWind; 4] = std::array::from_fn(|i| ConstantWind { wind_mps: g[i].wind_mps });
+        let mut navs: [NavigationNoise<SplitMixGaussian>; 4] = std::array::from_fn(|i| nav(4 * c + i));
+        let inits: [InitialState; 4] = std::array::from_fn(|i| g[i].initial);
+        let mut laws: [L; 4] = std::array::from_fn(|_| law.clone());
+        let m: [TrialMetrics; 4] = simulate_lanes_with_navigation(
+            &cfg,
+            VehicleParams::paper(),
+            &path,
+            &mut laws,
+            &mut winds,
+            &mut navs,
+            &inits,
+        );
+        sum += m.iter().map(|x| x.peak_abs_error_m).sum::<f64>();
+    }
+    sum
+}
+
+fn bench_today_nav<L: GuidanceLaw + Clone>(b: divan::Bencher, law: L) {
+    let t = trials();
+    b.counter(ItemsCount::new(TRIALS * STEPS)).bench_local(|| today_nav(black_box(&law), &t));
+}
+
+fn bench_soa_nav<L: LaneLaw, const W: usize>(b: divan::Bencher, isa: Isa, law: L) {
+    if !isa.available() {
+        eprintln!("{} not available on this CPU: skipped", isa.name());
+        return;
+    }
+    let (cfg, line) = setup();
+    let base = trials();
+    let series: Vec<Vec<NavigationError>> = (0..base.len()).map(|k| nav(k).error_series(cfg.steps())).collect();
+    let t: Vec<LineTrial> = base.iter().zip(&series).map(|(x, s)| LineTrial { navigation: Some(s), ..*x }).collect();
+    b.counter(ItemsCount::new(TRIALS * STEPS)).bench_local(|| {
+        let m = simulate_line_trials::<L, W>(isa, &cfg, VehicleParams::paper(), &line, black_box(&law), &t).unwrap();
+        m.iter().map(|x| x.peak_abs_error_m).sum::<f64>()
+    });
+}
+
+/// One law's benches with navigation errors.
+macro_rules! nav_benches {
+    ($today:ident, $baseline:ident, $avx2:ident, $avx512:ident, [$($w:literal),*], $law:expr, $lanes:path) => {
+        #[divan::bench]
+        fn $today(b: divan::Bencher) {
+            bench_today_nav(b, $law);
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $baseline<const W: usize>(b: divan::Bencher) {
+            bench_soa_nav::<_, W>(b, Isa::Baseline, $lanes(&$law));
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $avx2<const W: usize>(b: divan::Bencher) {
+            bench_soa_nav::<_, W>(b, Isa::Avx2, $lanes(&$law));
+        }
+        #[divan::bench(consts = [$($w),*])]
+        fn $avx512<const W: usize>(b: divan::Bencher) {
+            bench_soa_nav::<_, W>(b, Isa::Avx512, $lanes(&$law));
+        }
+    };
+}
+
+// navigation-noise-line's errors (the law reads the measured frame).
+nav_benches!(
+    aogl_nav_today_lanes4,
+    aogl_nav_soa_baseline,
+    aogl_nav_soa_avx2,
+    aogl_nav_soa_avx512,
+    [8, 16],
+    Aogl::default(),
+    AoglLanes::new
+);
+nav_benches!(
+    lqr_nav_today_lanes4,
+    lqr_nav_soa_baseline,
+    lqr_nav_soa_avx2,
+    lqr_nav_soa_avx512,
+    [8, 16],
+    lqr(),
+    LqrLanes::new
 );
