@@ -308,7 +308,7 @@ fn nav(k: usize) -> NavigationNoise<SplitMixGaussian> {
     let p = NavigationNoiseParams {
         position_sigma_m: 3.0 * frac(0.323_606_797_7),
         velocity_sigma_mps: 0.5 * frac(0.543_689_012_7),
-        correlation_time_s: if k % 3 == 0 { 0.0 } else { 2.0 * frac(0.271_828_182_8) },
+        correlation_time_s: if k.is_multiple_of(3) { 0.0 } else { 2.0 * frac(0.271_828_182_8) },
     };
     let (a, b) = (SplitMixGaussian::new(2 * k as u64 + 50), SplitMixGaussian::new(2 * k as u64 + 51));
     NavigationNoise::new(p, cfg.dt_s(), a, b).unwrap()
