@@ -15,18 +15,20 @@
 //! - the vehicle has no airspeed dynamics (the roll-lag plant is modelled)
 //!   and an applied command turns less than 0.1 rad per step
 //!   (`LineLanes::new`);
-//! - per trial: perfect navigation (a block holding any other trial flies
-//!   in the scalar loop), and any wind. The wind is a function of time
-//!   only, so the block computes it once per trial for every lane law of
-//!   the block, final state included, with the scalar model's own
-//!   arithmetic: a steady mean with at most one gust and no estimate error
-//!   (the shipped steady campaigns) is the lanes' own kind, the gust's
-//!   cosine computed in the lane loop and only the Dryden turbulence as a
-//!   series (`TrialWind::turbulence_series`, from the trial's `turb_u` /
-//!   `turb_v` streams); any other (a ramped or re-drawn mean, several
-//!   gusts, an estimate error: wind-estimate-error) is a `WindSeries`, the
-//!   trial's `TrialWind` called at the scalar loop's times (true wind,
-//!   what the law is told, the gust signal).
+//! - per trial: any wind, and perfect navigation or the `[navigation]`
+//!   Gauss–Markov errors (trials of every kind share a block). The wind and
+//!   the navigation errors are functions of time only, so the block
+//!   computes them once per trial for every lane law of the block, final
+//!   state included, with the scalar models' own arithmetic: a steady mean
+//!   with at most one gust and no estimate error (the shipped steady
+//!   campaigns) is the lanes' own kind, the gust's cosine computed in the
+//!   lane loop and only the Dryden turbulence as a series
+//!   (`TrialWind::turbulence_series`, from the trial's `turb_u` / `turb_v`
+//!   streams); any other (a ramped or re-drawn mean, several gusts, an
+//!   estimate error: wind-estimate-error) is a `WindSeries`, the trial's
+//!   `TrialWind` called at the scalar loop's times (true wind, what the law
+//!   is told, the gust signal); navigation errors are
+//!   `NavigationNoise::error_series`.
 //!
 //! The lanes give the scalar loop's bits (tested on whole campaigns below and
 //! law by law in crosswind-sim), so the choice changes the speed only, never a
@@ -47,7 +49,7 @@ use crosswind_sim::lanes::{
 };
 use crosswind_sim::requirement::TrialMonitors;
 use crosswind_sim::wind::MeanWind;
-use crosswind_sim::{InitialState, NoRecord, TrialMetrics};
+use crosswind_sim::{InitialState, NavigationError, NoRecord, TrialMetrics};
 
 /// Trials in one runner block: one lane group of this width per lane law
 /// (on AVX-512, two independent 8-wide chains per step, which measured 1.5×
@@ -158,24 +160,19 @@ fn lanes_turned_off() -> bool {
     std::env::var_os(LANES_ENV).is_some_and(|v| v == "off" || v == "0")
 }
 
-/// The trial as the lanes take it, when its navigation is of the kind they
-/// model, and whether its wind is to be a [`WindSeries`] (not the lanes'
-/// own kind: steady, at most one gust, no estimate error); its series
-/// (turbulence or whole wind) are the caller's to attach.
-fn line_trial(
-    wind: &CampaignWind,
-    nav: &CampaignNavigation,
-    initial: InitialState,
-) -> Option<(LineTrial<'static>, bool)> {
-    if nav.is_some() {
-        return None;
-    }
-    let bare = LineTrial { initial, wind_mps: Vec2::ZERO, gust: None, turbulence: None, wind_series: None };
+/// The trial as the lanes take it, and whether its wind is to be a
+/// [`WindSeries`] (not the lanes' own kind: steady, at most one gust, no
+/// estimate error); its series (turbulence or whole wind, navigation
+/// errors) are the caller's to attach. Every campaign wind and navigation
+/// is of a kind the lanes fly.
+fn line_trial(wind: &CampaignWind, initial: InitialState) -> (LineTrial<'static>, bool) {
+    let bare =
+        LineTrial { initial, wind_mps: Vec2::ZERO, gust: None, turbulence: None, wind_series: None, navigation: None };
     match wind.mean {
         MeanWind::Steady(wind_mps) if wind.estimate.is_none() && wind.gusts.len() <= 1 => {
-            Some((LineTrial { wind_mps, gust: wind.gusts.first().copied(), ..bare }, false))
+            (LineTrial { wind_mps, gust: wind.gusts.first().copied(), ..bare }, false)
         }
-        _ => Some((bare, true)),
+        _ => (bare, true),
     }
 }
 
@@ -207,15 +204,9 @@ pub fn run_input_block(
     let mut bare = Vec::with_capacity(inputs.len());
     for i in &inputs {
         let (wind, nav) = (i.wind_model(campaign)?, i.navigation_model(campaign)?);
-        let Some(t) = line_trial(&wind, &nav, i.initial_state(campaign)) else {
-            break;
-        };
-        bare.push(t);
+        bare.push(line_trial(&wind, i.initial_state(campaign)));
         winds.push(wind);
         navs.push(nav);
-    }
-    if bare.len() < inputs.len() {
-        return scalar_block(campaign, inputs);
     }
     // Once per trial for every lane law (the scalar loop regenerates them
     // per law); the models are left reset for the block's scalar laws.
@@ -226,11 +217,19 @@ pub fn run_input_block(
         .collect();
     let whole: Vec<Option<WindSeries>> =
         winds.iter_mut().zip(&bare).map(|(w, (_, whole))| whole.then(|| WindSeries::new(w, &campaign.sim))).collect();
+    let errors: Vec<Option<Vec<NavigationError>>> =
+        navs.iter_mut().map(|n| n.as_mut().map(|n| n.error_series(campaign.sim.steps()))).collect();
     let trials: Vec<LineTrial<'_>> = bare
         .iter()
         .zip(&turbulence)
         .zip(&whole)
-        .map(|(((t, _), s), w)| LineTrial { turbulence: s.as_deref(), wind_series: w.as_ref(), ..*t })
+        .zip(&errors)
+        .map(|((((t, _), s), w), e)| LineTrial {
+            turbulence: s.as_deref(),
+            wind_series: w.as_ref(),
+            navigation: e.as_deref(),
+            ..*t
+        })
         .collect();
     let padded: [LineTrial<'_>; BLOCK] = std::array::from_fn(|i| trials.get(i).copied().unwrap_or(trials[0]));
     let n = trials.len();
@@ -462,6 +461,49 @@ mod tests {
     }
 
     #[test]
+    fn navigation_noise_blocks_are_the_single_trials_bit_for_bit() {
+        // navigation-noise-line: AOGL, NLGL, LQR (q22 = 5), L1 and NPFG, all
+        // in the lanes, each trial's Gauss–Markov errors (σ_p up to 3 m, σ_v
+        // up to 0.5 m/s, τ up to 2 s, white near 0) one series per block.
+        let c = load("navigation-noise-line.toml", |t| t);
+        let plan = LanePlan::for_campaign(&c).expect("the navigation-noise line flies in the lanes");
+        assert_eq!((plan.lane_laws(), c.laws.len()), (5, 5));
+        let drawn: Vec<TrialInputs> = (0..40).map(|t| TrialInputs::draw(&c, t)).collect();
+        assert!(drawn.iter().all(|i| i.navigation_model(&c).unwrap().is_some()));
+        // Two full blocks and a short one (padded lanes).
+        for chunk in drawn.chunks(BLOCK) {
+            let out = run_input_block(&c, &plan, chunk.to_vec()).unwrap();
+            assert_eq!(out.len(), chunk.len());
+            for (r, i) in out.iter().zip(chunk) {
+                let alone = run_trial(&c, i.trial).unwrap();
+                for (a, b) in r.metrics.iter().zip(&alone.metrics) {
+                    assert_eq!(a.bits(), b.bits(), "trial {}", i.trial);
+                }
+                assert_eq!(*r, alone, "trial {}", i.trial);
+            }
+        }
+        // With requirements (monitored from the lanes' samples: the truth)
+        // and the roll-lag plant, with Dryden turbulence and a gust.
+        let monitored = load("navigation-noise-line.toml", |t| {
+            t.replace(
+                "min_turn_radius_m = 75.0",
+                "min_turn_radius_m = 75.0\nroll = { time_constant_s = 0.5, bank_limit_deg = 35.0 }",
+            ) + "\n[turbulence]\naltitude_m = 100.0\nseverity = [\"moderate\"]\n\n[gust]\namplitude_mps = { dist = \"uniform\", min = 0.0, max = 4.0 }\nonset_s = { dist = \"uniform\", min = 10.0, max = 40.0 }\nduration_s = { dist = \"uniform\", min = 2.0, max = 6.0 }\ndirection_deg = { dist = \"circle\" }\n\n[[requirement]]\nname = \"hold\"\nspec = \"always[5, end] (abs(d) <= band)\"\n\n[[requirement]]\nname = \"saturation\"\nspec = \"always (eventually[0, 1] (abs(u) < u_max))\"\n"
+        });
+        assert_eq!(monitored.requirements.len(), 2);
+        let plan = LanePlan::for_campaign(&monitored).expect("requirements, roll lag and turbulence fly in the lanes");
+        assert_eq!(plan.lane_laws(), 5);
+        let block = run_trial_block(&monitored, Some(&plan), 7, 16).unwrap();
+        for (i, r) in block.iter().enumerate() {
+            assert_eq!(*r, run_trial(&monitored, 7 + i as u64).unwrap(), "monitored: trial {}", 7 + i);
+        }
+        // Not vacuous: without its navigation errors the trial flies otherwise.
+        let perfect = load("navigation-noise-line.toml", |t| t.split("[navigation]").next().unwrap().to_string());
+        let (a, b) = (run_trial(&c, 3).unwrap(), run_trial(&perfect, 3).unwrap());
+        assert_ne!(a.metrics[2].effort_u2, b.metrics[2].effort_u2);
+    }
+
+    #[test]
     fn turbulence_and_roll_lag_blocks_are_the_single_trials_bit_for_bit() {
         // turbulence-line: Dryden turbulence (moderate / severe), a 1 − cos
         // gust, the roll-lag plant (0.5 s, 35°); AOGL, NLGL and NPFG in the
@@ -535,7 +577,7 @@ mod tests {
         for i in &drawn {
             let wind = i.wind_model(&c).unwrap();
             assert!(matches!(wind.mean, MeanWind::Ramp { .. }) && wind.estimate.is_some());
-            assert!(line_trial(&wind, &i.navigation_model(&c).unwrap(), i.initial_state(&c)).unwrap().1);
+            assert!(line_trial(&wind, i.initial_state(&c)).1);
         }
         blocks_are_single_trials(&c, &plan, drawn);
         // With requirements (hold, saturation; recover reads a gust signal of 0).
@@ -579,5 +621,29 @@ mod tests {
         for (r, i) in out.iter().zip(&mixed) {
             assert_eq!(*r, crate::trial::run_inputs(&shipped, i.clone()).unwrap(), "trial {}", i.trial);
         }
+    }
+
+    #[test]
+    fn navigation_errors_on_a_wind_series_are_the_single_trials_bit_for_bit() {
+        // wind-estimate-error's ramp, estimate error, turbulence and roll lag
+        // with navigation-noise-line's errors on the same trials: the law
+        // reads the measured frame and the estimated wind at once.
+        let nav = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns/navigation-noise-line.toml"),
+        )
+        .unwrap();
+        let nav = format!("[navigation]{}", nav.split_once("[navigation]").unwrap().1);
+        let c = load("wind-estimate-error.toml", |t| format!("{t}\n{nav}"));
+        let plan = LanePlan::for_campaign(&c).expect("flies in the lanes");
+        assert_eq!(plan.lane_laws(), 3);
+        let drawn: Vec<TrialInputs> = (0..20).map(|t| TrialInputs::draw(&c, t)).collect();
+        for i in &drawn {
+            assert!(i.navigation_model(&c).unwrap().is_some() && i.wind_model(&c).unwrap().estimate.is_some());
+        }
+        blocks_are_single_trials(&c, &plan, drawn.clone());
+        // Not vacuous: the navigation errors change the flights.
+        let clean = load("wind-estimate-error.toml", |t| t);
+        let (a, b) = (run_trial(&c, 3).unwrap(), run_trial(&clean, 3).unwrap());
+        assert_ne!(a.metrics[0].peak_abs_error_m, b.metrics[0].peak_abs_error_m);
     }
 }

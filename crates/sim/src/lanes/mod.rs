@@ -24,7 +24,10 @@
 //! re-drawn mean, several gusts, an estimate error — as precomputed series
 //! of its true wind, estimate and gust signal ([`WindSeries`],
 //! `wind_series.rs`), the paper vehicle with or without the
-//! roll-lag plant (no airspeed dynamics), perfect navigation; an observer
+//! roll-lag plant (no airspeed dynamics), perfect navigation or
+//! Gauss–Markov navigation errors (a precomputed series per trial,
+//! [`LineTrial::navigation`]: the law reads p + e_p and v_ground + e_v and
+//! their line frame, the metrics and observers the truth); an observer
 //! per lane (`LineLanes::fly_observed`: requirement monitors) sees the
 //! scalar loop's samples. The campaign runner flies every flight of that
 //! kind here and everything else in the scalar loop (`simulate.rs`,
@@ -47,6 +50,8 @@ mod dispatch;
 mod group;
 mod l1;
 mod lqr;
+#[cfg(test)]
+mod navigation_tests;
 mod nlgl;
 mod npfg;
 #[cfg(test)]
@@ -72,6 +77,7 @@ pub use vector_field::VectorFieldLanes;
 pub use wind_series::WindSeries;
 
 use crate::metrics::TrialMetrics;
+use crate::navigation::NavigationError;
 use crate::record::{NoRecord, Observer};
 use crate::simulate::{InitialState, SimConfig};
 use crate::vehicle::{G_MPS2, VehicleParams};
@@ -82,8 +88,9 @@ use thiserror::Error;
 
 /// One trial of the lane workload.
 ///
-/// `Copy`: the turbulence is borrowed, so that the trials of a block share
-/// the series that the block computed once for every law.
+/// `Copy`: the turbulence and the navigation errors are borrowed, so that
+/// the trials of a block share the series that the block computed once for
+/// every law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineTrial<'a> {
     pub initial: InitialState,
@@ -99,6 +106,11 @@ pub struct LineTrial<'a> {
     /// mean, several gusts, an estimate error): when present the lane reads
     /// it, and `wind_mps`, `gust` and `turbulence` are ignored.
     pub wind_series: Option<&'a WindSeries>,
+    /// Optional navigation errors (as `NavigationNoise`): what the law's
+    /// position and ground velocity carry at every step and at the final
+    /// state, sample k at step k, at least K + 1 samples for K steps
+    /// (`NavigationNoise::error_series`); `None` is perfect navigation.
+    pub navigation: Option<&'a [NavigationError]>,
 }
 
 /// Why a set of trials cannot run in the lanes.
@@ -118,6 +130,8 @@ pub enum LaneError {
     TurbulenceSeries { len: usize, steps: u64 },
     #[error("a wind series of {len} samples is shorter than the trial's {steps} steps and its final state")]
     WindSeries { len: usize, steps: u64 },
+    #[error("a navigation error series of {len} samples is shorter than the trial's {steps} steps and its final state")]
+    NavigationSeries { len: usize, steps: u64 },
 }
 
 /// The group-wide set-up of line trials in the lanes, checked once: the
@@ -199,7 +213,7 @@ impl LineLanes {
     /// Flies one group of W trials of `law` to the end.
     ///
     /// Panics when `law.supports_line` refuses the line (the caller checks)
-    /// or a turbulence or wind series has fewer than [`Self::steps`] + 1 samples.
+    /// or a turbulence, wind or navigation series has fewer than [`Self::steps`] + 1 samples.
     pub fn fly<L: LaneLaw, const W: usize>(&self, law: &L, trials: &[LineTrial<'_>; W]) -> [TrialMetrics; W] {
         self.fly_observed(law, trials, &mut [NoRecord; W])
     }
@@ -221,6 +235,9 @@ impl LineLanes {
             }
             if let Some(s) = t.wind_series {
                 assert!(s.len() as u64 > self.setup.steps, "a wind series covers every step and the final state");
+            }
+            if let Some(s) = t.navigation {
+                assert!(s.len() as u64 > self.setup.steps, "a navigation series covers every step and the final state");
             }
         }
         dispatch::fly_group(self.isa, &self.setup, law, trials, observers)
@@ -251,6 +268,11 @@ pub fn simulate_line_trials<L: LaneLaw, const W: usize>(
         trials.iter().filter_map(|t| t.wind_series.map(WindSeries::len)).find(|&n| (n as u64) <= lanes.steps())
     {
         return Err(LaneError::WindSeries { len, steps: lanes.steps() });
+    }
+    if let Some(len) =
+        trials.iter().filter_map(|t| t.navigation.map(<[NavigationError]>::len)).find(|&n| (n as u64) <= lanes.steps())
+    {
+        return Err(LaneError::NavigationSeries { len, steps: lanes.steps() });
     }
     let mut out = Vec::with_capacity(trials.len());
     for chunk in trials.chunks(W) {

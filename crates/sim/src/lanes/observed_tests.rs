@@ -80,6 +80,7 @@ fn trials() -> Vec<LineTrial<'static>> {
                 gust,
                 turbulence: None,
                 wind_series: None,
+                navigation: None,
             }
         })
         .collect()

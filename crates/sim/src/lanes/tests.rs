@@ -58,6 +58,7 @@ fn trials_in_wind(n: usize, seed: u64, gust_every: usize, max_wind_mps: f64) -> 
                 gust,
                 turbulence: None,
                 wind_series: None,
+                navigation: None,
             }
         })
         .collect()

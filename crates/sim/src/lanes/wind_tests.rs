@@ -141,6 +141,7 @@ fn lane_trials<'a>(t: &[Trial], s: &'a [WindSeries]) -> Vec<LineTrial<'a>> {
             gust: None,
             turbulence: None,
             wind_series: Some(s),
+            navigation: None,
         })
         .collect()
 }
@@ -278,6 +279,7 @@ fn a_group_mixing_series_and_fast_lanes_is_each_trials_bits() {
                 gust: x.wind.gusts.first().copied(),
                 turbulence: turb[k].as_deref(),
                 wind_series: None,
+                navigation: None,
             },
             _ => lane_trials(std::slice::from_ref(x), std::slice::from_ref(&s[k]))[0],
         })
