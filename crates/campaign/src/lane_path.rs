@@ -39,9 +39,7 @@
 use crate::laws::LawInstance;
 use crate::sampling::{CampaignNavigation, CampaignWind, SampleError, TrialInputs};
 use crate::spec::Campaign;
-use crate::trial::{
-    LANES, TrialResult, band_margin, fly, fly_group, margins, run_input_group, run_inputs, trial_monitors,
-};
+use crate::trial::{LANES, TrialResult, band_margin, fly, fly_group, margins, trial_monitors};
 use crosswind_core::{Path, Vec2};
 use crosswind_sim::lanes::{
     AoglLanes, CarrotLanes, Isa, L1Lanes, LaneLaw, LineLanes, LineTrial, LqrLanes, NlglLanes, NpfgLanes, PlosLanes,
@@ -188,8 +186,8 @@ pub fn order_for_blocks(inputs: &mut [TrialInputs]) {
 
 /// Up to [`BLOCK`] trials (any trials, in any order) for every law, results
 /// in the inputs' order: the lane laws in one lane group, the others in
-/// scalar lock-step groups of [`LANES`]. When a trial of the block is not of
-/// the lanes' kind, the whole block flies as the scalar runner flies it.
+/// scalar lock-step groups of [`LANES`]. Every trial of a campaign with a
+/// [`LanePlan`] is of a kind the lanes fly (any wind, any navigation).
 pub fn run_input_block(
     campaign: &Campaign,
     plan: &LanePlan,
@@ -302,29 +300,29 @@ fn scalar_law(
     out
 }
 
-/// The block as the scalar runner flies it: lock-step groups of [`LANES`],
-/// then single trials.
-fn scalar_block(campaign: &Campaign, inputs: Vec<TrialInputs>) -> Result<Vec<TrialResult>, SampleError> {
-    let mut out = Vec::with_capacity(inputs.len());
-    let mut rest = inputs.into_iter();
-    loop {
-        let group: Vec<TrialInputs> = rest.by_ref().take(LANES).collect();
-        match <[TrialInputs; LANES]>::try_from(group) {
-            Ok(four) => out.extend(run_input_group(campaign, four)?),
-            Err(short) => {
-                for i in short {
-                    out.push(run_inputs(campaign, i)?);
-                }
-                return Ok(out);
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trial::run_trial;
+    use crate::trial::{run_input_group, run_inputs, run_trial};
+
+    /// The block as the scalar runner flies it: lock-step groups of [`LANES`],
+    /// then single trials.
+    fn scalar_block(campaign: &Campaign, inputs: Vec<TrialInputs>) -> Result<Vec<TrialResult>, SampleError> {
+        let mut out = Vec::with_capacity(inputs.len());
+        let mut rest = inputs.into_iter();
+        loop {
+            let group: Vec<TrialInputs> = rest.by_ref().take(LANES).collect();
+            match <[TrialInputs; LANES]>::try_from(group) {
+                Ok(four) => out.extend(run_input_group(campaign, four)?),
+                Err(short) => {
+                    for i in short {
+                        out.push(run_inputs(campaign, i)?);
+                    }
+                    return Ok(out);
+                }
+            }
+        }
+    }
 
     /// Trials `first .. first + count` as the runner's block flies them
     /// (with a plan), or as the scalar runner does (without).
