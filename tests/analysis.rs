@@ -282,16 +282,6 @@ fn committed_reports_are_listed_and_their_figures_exist() {
     assert!(folders >= 5, "{folders} report folders");
 }
 
-/// Runs the binary with extra environment variables.
-fn crosswind_env(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
-    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_crosswind"));
-    c.args(args).current_dir(root()).env("CI", "1");
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run crosswind")
-}
-
 /// The sample of the multi-wave campaigns below: wind, direction and offsets.
 const SAMPLE: &str = "wind_fraction = { dist = \"uniform\", min = 0.0, max = 0.4 }\n\
                       wind_direction_deg = { dist = \"circle\" }\n\

@@ -355,6 +355,25 @@ fn analysis_commands_read_an_unmerged_sharded_directory() {
     assert!(!tmp.path().join("rep-bad").exists());
 }
 
+/// `file` run into `out` on `threads` threads with `CROSSWIND_LANES=lanes`.
+fn run_lanes(file: &str, out: &Path, lanes: &str, threads: &str) {
+    let args = ["run", file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", threads];
+    let o = crosswind_env(&args, &[("CROSSWIND_LANES", lanes)]);
+    assert!(o.status.success(), "CROSSWIND_LANES={lanes} {args:?}: {}", stderr(&o));
+}
+
+/// `text` run with the lanes and with `CROSSWIND_LANES=off` (2 threads
+/// each): `files` of the two results are the same bytes.
+fn assert_lanes_write_the_scalar_bytes(dir: &Path, text: &str, files: &[&str]) {
+    let file = write_campaign(dir, text);
+    let (lanes, scalar) = (dir.join("lanes"), dir.join("scalar"));
+    run_lanes(&file, &lanes, "on", "2");
+    run_lanes(&file, &scalar, "off", "2");
+    for f in files {
+        assert_eq!(bytes(&lanes.join(f)), bytes(&scalar.join(f)), "{f}");
+    }
+}
+
 /// The SIMD lane groups (AOGL and NLGL on a line, gusts, trials grouped by
 /// gust onset across a wave boundary) and the scalar loop
 /// (`CROSSWIND_LANES=off`) write the same bytes, on one thread or two.
@@ -384,14 +403,7 @@ spec = "always (gust > 0.5 -> eventually[0, 2] always[0, 1] (abs(d) <= band))"
     run_ok(&file, &lanes, &["--threads", "2"]);
     for (name, lanes_env, threads) in [("scalar-2", "off", "2"), ("scalar-1", "0", "1"), ("lanes-1", "on", "1")] {
         let out = tmp.path().join(name);
-        let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
-            .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", threads])
-            .current_dir(root())
-            .env("CI", "1")
-            .env("CROSSWIND_LANES", lanes_env)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        run_lanes(&file, &out, lanes_env, threads);
         for f in ["trials.parquet", "summary.parquet", "requirements.parquet"] {
             assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{name}: {f}");
         }
@@ -417,21 +429,11 @@ correlation_s = { dist = "uniform", min = 0.0, max = 2.0 }
 name = "hold"
 spec = "always[2, end] (abs(d) <= band)"
 "#;
-    let file = write_campaign(tmp.path(), &text);
-    let lanes = tmp.path().join("lanes");
-    run_ok(&file, &lanes, &["--threads", "2"]);
-    let out = tmp.path().join("scalar");
-    let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
-        .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", "2"])
-        .current_dir(root())
-        .env("CI", "1")
-        .env("CROSSWIND_LANES", "off")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    for f in ["trials.parquet", "summary.parquet", "requirements.parquet"] {
-        assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{f}");
-    }
+    assert_lanes_write_the_scalar_bytes(
+        tmp.path(),
+        &text,
+        &["trials.parquet", "summary.parquet", "requirements.parquet"],
+    );
 }
 
 /// The same with the roll-lag plant and Dryden turbulence (each trial's
@@ -459,21 +461,7 @@ onset_s = { dist = "uniform", min = 1.0, max = 6.0 }
 duration_s = { dist = "uniform", min = 0.5, max = 3.0 }
 direction_deg = { dist = "circle" }
 "#;
-    let file = write_campaign(tmp.path(), &text);
-    let lanes = tmp.path().join("lanes");
-    run_ok(&file, &lanes, &["--threads", "2"]);
-    let out = tmp.path().join("scalar");
-    let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
-        .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", "2"])
-        .current_dir(root())
-        .env("CI", "1")
-        .env("CROSSWIND_LANES", "off")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    for f in ["trials.parquet", "summary.parquet"] {
-        assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{f}");
-    }
+    assert_lanes_write_the_scalar_bytes(tmp.path(), &text, &["trials.parquet", "summary.parquet"]);
 }
 
 /// The same for winds the lanes read as a `WindSeries`: a ramped mean, two
@@ -517,19 +505,9 @@ direction_deg = { dist = "circle" }
 name = "recover"
 spec = "always (gust > 0.5 -> eventually[0, 2] always[0, 1] (abs(d) <= band))"
 "#;
-    let file = write_campaign(tmp.path(), &text);
-    let lanes = tmp.path().join("lanes");
-    run_ok(&file, &lanes, &["--threads", "2"]);
-    let out = tmp.path().join("scalar");
-    let o = Command::new(env!("CARGO_BIN_EXE_crosswind"))
-        .args(["run", &file, "--out", out.to_str().unwrap(), "--no-progress", "--threads", "2"])
-        .current_dir(root())
-        .env("CI", "1")
-        .env("CROSSWIND_LANES", "off")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    for f in ["trials.parquet", "summary.parquet", "requirements.parquet"] {
-        assert_eq!(bytes(&lanes.join(f)), bytes(&out.join(f)), "{f}");
-    }
+    assert_lanes_write_the_scalar_bytes(
+        tmp.path(),
+        &text,
+        &["trials.parquet", "summary.parquet", "requirements.parquet"],
+    );
 }

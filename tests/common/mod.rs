@@ -77,12 +77,17 @@ law = "nlgl"
 
 /// Runs the built `crosswind` binary from the workspace root.
 pub fn crosswind(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_crosswind"))
-        .args(args)
-        .current_dir(root())
-        .env("CI", "1")
-        .output()
-        .expect("run crosswind")
+    crosswind_env(args, &[])
+}
+
+/// [`crosswind`] with extra environment variables.
+pub fn crosswind_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_crosswind"));
+    c.args(args).current_dir(root()).env("CI", "1");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run crosswind")
 }
 
 pub fn stderr(o: &Output) -> String {

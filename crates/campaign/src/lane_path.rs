@@ -380,13 +380,7 @@ mod tests {
         assert_ne!(order, (0..64).collect::<Vec<_>>(), "the order is not the trial order");
         let onsets: Vec<f64> = drawn.iter().map(|i| i.gusts[0].onset_s).collect();
         assert!(onsets.windows(2).all(|w| w[0] <= w[1]), "{onsets:?}");
-        for chunk in drawn.chunks(BLOCK) {
-            let out = run_input_block(&c, &plan, chunk.to_vec()).unwrap();
-            assert_eq!(out.len(), chunk.len());
-            for (r, i) in out.iter().zip(chunk) {
-                assert_eq!(*r, run_trial(&c, i.trial).unwrap(), "trial {}", i.trial);
-            }
-        }
+        blocks_are_single_trials(&c, &plan, drawn);
     }
 
     #[test]
@@ -469,17 +463,7 @@ mod tests {
         let drawn: Vec<TrialInputs> = (0..40).map(|t| TrialInputs::draw(&c, t)).collect();
         assert!(drawn.iter().all(|i| i.navigation_model(&c).unwrap().is_some()));
         // Two full blocks and a short one (padded lanes).
-        for chunk in drawn.chunks(BLOCK) {
-            let out = run_input_block(&c, &plan, chunk.to_vec()).unwrap();
-            assert_eq!(out.len(), chunk.len());
-            for (r, i) in out.iter().zip(chunk) {
-                let alone = run_trial(&c, i.trial).unwrap();
-                for (a, b) in r.metrics.iter().zip(&alone.metrics) {
-                    assert_eq!(a.bits(), b.bits(), "trial {}", i.trial);
-                }
-                assert_eq!(*r, alone, "trial {}", i.trial);
-            }
-        }
+        blocks_are_single_trials(&c, &plan, drawn);
         // With requirements (monitored from the lanes' samples: the truth)
         // and the roll-lag plant, with Dryden turbulence and a gust.
         let monitored = load("navigation-noise-line.toml", |t| {
@@ -510,21 +494,10 @@ mod tests {
         assert!(c.vehicle.roll().is_some());
         let plan = LanePlan::for_campaign(&c).expect("the turbulent line with roll lag flies in the lanes");
         assert_eq!((plan.lane_laws(), c.laws.len()), (3, 3));
-        let mut drawn: Vec<TrialInputs> = (0..40).map(|t| TrialInputs::draw(&c, t)).collect();
+        let drawn: Vec<TrialInputs> = (0..40).map(|t| TrialInputs::draw(&c, t)).collect();
         assert!(drawn.iter().all(|i| i.turbulence.is_some() && i.gusts.len() == 1));
-        order_for_blocks(&mut drawn);
         // Two full blocks and a short one (padded lanes).
-        for chunk in drawn.chunks(BLOCK) {
-            let out = run_input_block(&c, &plan, chunk.to_vec()).unwrap();
-            assert_eq!(out.len(), chunk.len());
-            for (r, i) in out.iter().zip(chunk) {
-                let alone = run_trial(&c, i.trial).unwrap();
-                for (a, b) in r.metrics.iter().zip(&alone.metrics) {
-                    assert_eq!(a.bits(), b.bits(), "trial {}", i.trial);
-                }
-                assert_eq!(*r, alone, "trial {}", i.trial);
-            }
-        }
+        blocks_are_single_trials(&c, &plan, drawn);
         // As shipped, with its three requirements (hold, recover on the
         // gust, saturation): the margins too, from the lanes' samples.
         let shipped = load("turbulence-line.toml", |t| t);

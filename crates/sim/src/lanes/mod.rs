@@ -58,6 +58,8 @@ mod npfg;
 mod observed_tests;
 mod plos;
 #[cfg(test)]
+mod test_support;
+#[cfg(test)]
 mod tests;
 mod vector_field;
 mod wind_series;

@@ -6,11 +6,12 @@
 //! roll plant and divergence; W = 1, 8, 16 on every available instruction
 //! set; the observers' samples too.
 
+use super::test_support::{Recorder, Uniform};
 use super::*;
 use crate::metrics::TrialStatus;
 use crate::navigation::{NavigationNoise, NavigationNoiseParams};
 use crate::noise::SplitMixGaussian;
-use crate::record::{NoRecord, Observer, Sample};
+use crate::record::{NoRecord, Observer};
 use crate::simulate::simulate_with_navigation;
 use crate::vehicle::RollDynamics;
 use crate::wind::{ConstantWind, DrydenParams, DrydenTurbulence, GustShape, MeanWind, Severity, TrialWind};
@@ -19,18 +20,6 @@ use crosswind_core::{GuidanceLaw, Path};
 use std::f64::consts::{FRAC_PI_4, TAU};
 
 type Nav = NavigationNoise<SplitMixGaussian>;
-
-/// SplitMix64 as a uniform source in [0, 1) (the tests' own stream).
-struct Uniform(u64);
-impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn line() -> Line {
     Line::new(Vec2::new(3.0, -2.0), FRAC_PI_4).unwrap()
@@ -339,42 +328,6 @@ fn navigation_errors_with_turbulence_roll_lag_and_divergence_are_the_scalar_loop
         true,
         false,
     );
-}
-
-/// Every sample as its fields' bits, the final one marked.
-#[derive(Debug, Default, Clone, PartialEq)]
-struct Recorder(Vec<(bool, Vec<u64>)>);
-
-impl Recorder {
-    fn push(&mut self, last: bool, s: &Sample) {
-        let f = [
-            s.time_s,
-            s.position_m.x,
-            s.position_m.y,
-            s.heading_rad,
-            s.cross_track_m,
-            s.cross_track_rate_mps,
-            s.command_mps2,
-            s.wind_mps.x,
-            s.wind_mps.y,
-            s.command_unclipped_mps2,
-            s.heading.x,
-            s.heading.y,
-            s.ground_velocity_mps.x,
-            s.ground_velocity_mps.y,
-            s.gust_mps,
-        ];
-        self.0.push((last, f.iter().map(|x| x.to_bits()).collect()));
-    }
-}
-
-impl Observer for Recorder {
-    fn record(&mut self, sample: &Sample) {
-        self.push(false, sample);
-    }
-    fn record_final(&mut self, sample: &Sample) {
-        self.push(true, sample);
-    }
 }
 
 /// The lanes' observers see the scalar loop's samples (the truth's d, ground

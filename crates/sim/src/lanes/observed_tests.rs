@@ -1,8 +1,8 @@
 //! The lanes hand an observer exactly the samples the scalar loop hands it.
 
+use super::test_support::Recorder;
 use super::*;
 use crate::noise::SplitMixGaussian;
-use crate::record::{Observer, Sample};
 use crate::simulate::simulate;
 use crate::vehicle::RollDynamics;
 use crate::wind::{
@@ -11,46 +11,6 @@ use crate::wind::{
 use crosswind_core::guidance::{Aogl, Carrot, L1, L1Preset, Nlgl, Npfg};
 use crosswind_core::{GuidanceLaw, Path};
 use std::f64::consts::{FRAC_PI_4, TAU};
-
-/// Every sample as its fields' bits, the final one marked.
-#[derive(Debug, Default, Clone, PartialEq)]
-struct Recorder(Vec<(bool, Vec<u64>)>);
-
-fn sample_bits(s: &Sample) -> Vec<u64> {
-    let f = [
-        s.time_s,
-        s.position_m.x,
-        s.position_m.y,
-        s.heading_rad,
-        s.cross_track_m,
-        s.cross_track_rate_mps,
-        s.command_mps2,
-        s.wind_mps.x,
-        s.wind_mps.y,
-        s.command_unclipped_mps2,
-        s.u_max_mps2,
-        s.heading.x,
-        s.heading.y,
-        s.path_tangent.x,
-        s.path_tangent.y,
-        s.airspeed_mps,
-        s.ground_velocity_mps.x,
-        s.ground_velocity_mps.y,
-        s.gust_mps,
-    ];
-    let mut b: Vec<u64> = f.iter().map(|x| x.to_bits()).collect();
-    b.extend([s.leg as u64, s.on_loiter as u64]);
-    b
-}
-
-impl Observer for Recorder {
-    fn record(&mut self, sample: &Sample) {
-        self.0.push((false, sample_bits(sample)));
-    }
-    fn record_final(&mut self, sample: &Sample) {
-        self.0.push((true, sample_bits(sample)));
-    }
-}
 
 fn line() -> Line {
     Line::new(Vec2::new(3.0, -2.0), FRAC_PI_4).unwrap()

@@ -1,3 +1,4 @@
+use super::test_support::Uniform;
 use super::*;
 use crate::metrics::{METRICS, MetricValue, TrialStatus};
 use crate::noise::SplitMixGaussian;
@@ -12,18 +13,6 @@ use crosswind_core::guidance::{
 };
 use crosswind_core::{GuidanceInput, GuidanceLaw, Path, PathGeometry};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
-
-/// SplitMix64 as a uniform source in [0, 1) (the tests' own stream).
-struct Uniform(u64);
-impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn line() -> Line {
     Line::new(Vec2::ZERO, FRAC_PI_4).unwrap()

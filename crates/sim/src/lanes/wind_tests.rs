@@ -2,10 +2,11 @@
 //! an estimate error, turbulence) give the scalar loop's bits on the
 //! scalar loop's own `TrialWind`.
 
+use super::test_support::{Recorder, Uniform};
 use super::*;
 use crate::metrics::TrialStatus;
 use crate::noise::SplitMixGaussian;
-use crate::record::{NoRecord, Observer, Sample};
+use crate::record::{NoRecord, Observer};
 use crate::simulate::simulate;
 use crate::vehicle::RollDynamics;
 use crate::wind::{
@@ -16,21 +17,6 @@ use crosswind_core::{GuidanceLaw, Path};
 use std::f64::consts::{FRAC_PI_4, TAU};
 
 type Wind = TrialWind<SplitMixGaussian>;
-
-/// SplitMix64 as a uniform source in [0, 1) (the tests' own stream).
-struct Uniform(u64);
-impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 fn line() -> Line {
     Line::new(Vec2::ZERO, FRAC_PI_4).unwrap()
@@ -341,45 +327,6 @@ fn a_short_wind_series_is_refused() {
     let law = AoglLanes::new(&Aogl::default());
     let r = simulate_line_trials::<_, 4>(Isa::Baseline, &cfg, VehicleParams::paper(), &line(), &law, &lt);
     assert_eq!(r, Err(LaneError::WindSeries { len: 101, steps: 6000 }));
-}
-
-/// Every sample as its fields' bits, the final one marked.
-#[derive(Debug, Default, Clone, PartialEq)]
-struct Recorder(Vec<(bool, [u64; 19])>);
-
-fn sample_bits(s: &Sample) -> [u64; 19] {
-    [
-        s.time_s,
-        s.position_m.x,
-        s.position_m.y,
-        s.heading_rad,
-        s.cross_track_m,
-        s.cross_track_rate_mps,
-        s.command_mps2,
-        s.wind_mps.x,
-        s.wind_mps.y,
-        s.command_unclipped_mps2,
-        s.u_max_mps2,
-        s.heading.x,
-        s.heading.y,
-        s.path_tangent.x,
-        s.path_tangent.y,
-        s.airspeed_mps,
-        s.ground_velocity_mps.x,
-        s.ground_velocity_mps.y,
-        s.gust_mps,
-    ]
-    .map(f64::to_bits)
-}
-
-impl Observer for Recorder {
-    fn record(&mut self, sample: &Sample) {
-        assert!(sample.leg == 0 && !sample.on_loiter);
-        self.0.push((false, sample_bits(sample)));
-    }
-    fn record_final(&mut self, sample: &Sample) {
-        self.0.push((true, sample_bits(sample)));
-    }
 }
 
 #[test]
