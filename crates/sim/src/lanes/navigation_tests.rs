@@ -6,7 +6,7 @@
 //! roll plant and divergence; W = 1, 8, 16 on every available instruction
 //! set; the observers' samples too.
 
-use super::test_support::{Recorder, Uniform};
+use super::test_support::{Recorder, Uniform, assert_lanes_give, bits};
 use super::*;
 use crate::metrics::TrialStatus;
 use crate::navigation::{NavigationNoise, NavigationNoiseParams};
@@ -144,10 +144,6 @@ impl Models {
     }
 }
 
-fn bits(m: &[TrialMetrics]) -> Vec<Vec<u64>> {
-    m.iter().map(TrialMetrics::bits).collect()
-}
-
 /// `law` on `base` with navigation errors (every trial's when `all`, else
 /// five of six) and turbulence where `turbulent`: the lanes at W = 1, 8 and
 /// 16 on every available instruction set equal the scalar loop, bit for
@@ -174,16 +170,7 @@ fn lanes_equal_scalar<G: GuidanceLaw + Clone, S: LaneLaw>(
         })
         .collect();
     let want_bits = bits(&want);
-    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        for (w, got) in [
-            (1, simulate_line_trials::<_, 1>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
-            (8, simulate_line_trials::<_, 8>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
-            (16, simulate_line_trials::<_, 16>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
-        ] {
-            let differ = bits(&got).iter().zip(&want_bits).filter(|(a, b)| a != b).count();
-            assert_eq!(differ, 0, "{name} on {isa:?}, W = {w}: {differ} of {} trials differ", t.len());
-        }
-    }
+    assert_lanes_give(name, cfg, vehicle, &line(), lane_law, &t, &want_bits);
     want
 }
 

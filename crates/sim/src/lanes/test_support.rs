@@ -1,7 +1,12 @@
 //! What the lanes' test modules share: their uniform stream and an observer
 //! that keeps every sample's bits.
 
+use super::{Isa, LaneLaw, LineTrial, simulate_line_trials};
+use crate::metrics::TrialMetrics;
 use crate::record::{Observer, Sample};
+use crate::simulate::SimConfig;
+use crate::vehicle::VehicleParams;
+use crosswind_core::Line;
 
 /// SplitMix64 as a uniform source in [0, 1) (the tests' own stream).
 pub(super) struct Uniform(pub(super) u64);
@@ -59,5 +64,33 @@ impl Observer for Recorder {
     }
     fn record_final(&mut self, sample: &Sample) {
         self.0.push((true, sample_bits(sample)));
+    }
+}
+
+/// Each trial's metrics as bits.
+pub(super) fn bits(m: &[TrialMetrics]) -> Vec<Vec<u64>> {
+    m.iter().map(TrialMetrics::bits).collect()
+}
+
+/// The lanes at W = 1, 8 and 16 on every available instruction set fly
+/// `trials` of `lane_law` on `line` to `want`, the scalar loop's bits.
+pub(super) fn assert_lanes_give<S: LaneLaw>(
+    name: &str,
+    cfg: &SimConfig,
+    vehicle: VehicleParams,
+    line: &Line,
+    lane_law: &S,
+    trials: &[LineTrial],
+    want: &[Vec<u64>],
+) {
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        for (w, got) in [
+            (1, simulate_line_trials::<_, 1>(isa, cfg, vehicle, line, lane_law, trials).unwrap()),
+            (8, simulate_line_trials::<_, 8>(isa, cfg, vehicle, line, lane_law, trials).unwrap()),
+            (16, simulate_line_trials::<_, 16>(isa, cfg, vehicle, line, lane_law, trials).unwrap()),
+        ] {
+            let differ = bits(&got).iter().zip(want).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "{name} on {isa:?}, W = {w}: {differ} of {} trials differ", trials.len());
+        }
     }
 }

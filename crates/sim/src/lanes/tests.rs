@@ -1,4 +1,4 @@
-use super::test_support::Uniform;
+use super::test_support::{Uniform, assert_lanes_give, bits};
 use super::*;
 use crate::metrics::{METRICS, MetricValue, TrialStatus};
 use crate::noise::SplitMixGaussian;
@@ -74,10 +74,6 @@ fn scalar<L: GuidanceLaw>(cfg: &SimConfig, mut law: L, t: &LineTrial) -> TrialMe
 
 fn lanes<L: LaneLaw, const W: usize>(isa: Isa, cfg: &SimConfig, law: &L, t: &[LineTrial]) -> Vec<TrialMetrics> {
     simulate_line_trials::<L, W>(isa, cfg, VehicleParams::paper(), &line(), law, t).unwrap()
-}
-
-fn bits(m: &[TrialMetrics]) -> Vec<Vec<u64>> {
-    m.iter().map(TrialMetrics::bits).collect()
 }
 
 /// 21 trials (two full groups of 8 and a padded one of 5), a third with
@@ -279,16 +275,7 @@ fn all_widths_equal_scalar<G: GuidanceLaw + Clone, S: LaneLaw>(
 ) {
     let cfg = config();
     let want: Vec<Vec<u64>> = t.iter().map(|x| scalar(&cfg, scalar_law.clone(), x).bits()).collect();
-    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        for (w, got) in [
-            (1, lanes::<_, 1>(isa, &cfg, lane_law, t)),
-            (8, lanes::<_, 8>(isa, &cfg, lane_law, t)),
-            (16, lanes::<_, 16>(isa, &cfg, lane_law, t)),
-        ] {
-            let differ = bits(&got).iter().zip(&want).filter(|(a, b)| a != b).count();
-            assert_eq!(differ, 0, "{name} on {isa:?}, W = {w}: {differ} of {} trials differ", t.len());
-        }
-    }
+    assert_lanes_give(name, &cfg, VehicleParams::paper(), &line(), lane_law, t, &want);
 }
 
 #[test]
@@ -664,16 +651,7 @@ fn lanes_equal_scalar_with<G: GuidanceLaw + Clone, S: LaneLaw>(
     let want: Vec<TrialMetrics> =
         t.iter().zip(&models).map(|(x, m)| scalar_trial(cfg, vehicle, scalar_law.clone(), x, m.clone())).collect();
     let want_bits = bits(&want);
-    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        for (w, got) in [
-            (1, simulate_line_trials::<_, 1>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
-            (8, simulate_line_trials::<_, 8>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
-            (16, simulate_line_trials::<_, 16>(isa, cfg, vehicle, &line(), lane_law, &t).unwrap()),
-        ] {
-            let differ = bits(&got).iter().zip(&want_bits).filter(|(a, b)| a != b).count();
-            assert_eq!(differ, 0, "{name} on {isa:?}, W = {w}: {differ} of {} trials differ", t.len());
-        }
-    }
+    assert_lanes_give(name, cfg, vehicle, &line(), lane_law, &t, &want_bits);
     want
 }
 

@@ -2,7 +2,7 @@
 //! an estimate error, turbulence) give the scalar loop's bits on the
 //! scalar loop's own `TrialWind`.
 
-use super::test_support::{Recorder, Uniform};
+use super::test_support::{Recorder, Uniform, assert_lanes_give, bits};
 use super::*;
 use crate::metrics::TrialStatus;
 use crate::noise::SplitMixGaussian;
@@ -132,10 +132,6 @@ fn lane_trials<'a>(t: &[Trial], s: &'a [WindSeries]) -> Vec<LineTrial<'a>> {
         .collect()
 }
 
-fn bits(m: &[TrialMetrics]) -> Vec<Vec<u64>> {
-    m.iter().map(TrialMetrics::bits).collect()
-}
-
 /// `law` on `t` for `vehicle`: the lanes at W = 1, 8 and 16 on every
 /// available instruction set equal the scalar loop, bit for bit. Returns
 /// the scalar metrics.
@@ -152,16 +148,7 @@ fn lanes_equal_scalar<G: GuidanceLaw + Clone, S: LaneLaw>(
     let want: Vec<TrialMetrics> =
         t.iter().map(|x| scalar(cfg, vehicle, scalar_law.clone(), x, &mut NoRecord)).collect();
     let want_bits = bits(&want);
-    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        for (w, got) in [
-            (1, simulate_line_trials::<_, 1>(isa, cfg, vehicle, &line(), lane_law, &lt).unwrap()),
-            (8, simulate_line_trials::<_, 8>(isa, cfg, vehicle, &line(), lane_law, &lt).unwrap()),
-            (16, simulate_line_trials::<_, 16>(isa, cfg, vehicle, &line(), lane_law, &lt).unwrap()),
-        ] {
-            let differ = bits(&got).iter().zip(&want_bits).filter(|(a, b)| a != b).count();
-            assert_eq!(differ, 0, "{name} on {isa:?}, W = {w}: {differ} of {} trials differ", t.len());
-        }
-    }
+    assert_lanes_give(name, cfg, vehicle, &line(), lane_law, &lt, &want_bits);
     want
 }
 
