@@ -359,36 +359,23 @@ fn summarize_law(
     })?;
     s.plan(law, requirements);
     loop {
-        let mut wanted = Vec::new();
-        if s.peak.needs_pass() {
-            wanted.push(peak.to_string());
-        }
-        if s.effort.needs_pass() {
-            wanted.push(effort.to_string());
-        }
-        wanted
-            .extend(requirements.iter().zip(&s.margins).filter(|(_, m)| m.needs_pass()).map(|(r, _)| r.margin.clone()));
-        if wanted.is_empty() {
+        // The ranked columns whose selections need another pass, by name.
+        let mut pending: Vec<(&str, &mut Selection)> = [(peak, &mut s.peak), (effort, &mut s.effort)]
+            .into_iter()
+            .chain(requirements.iter().map(|r| r.margin.as_str()).zip(&mut s.margins))
+            .filter(|(_, sel)| sel.needs_pass())
+            .collect();
+        if pending.is_empty() {
             break;
         }
+        let wanted: Vec<String> = pending.iter().map(|(name, _)| name.to_string()).collect();
         for_each_row_group(trials_parquet, meta, law, &wanted, |df, keep| {
-            for (name, sel) in [(peak, &mut s.peak), (effort, &mut s.effort)] {
-                if sel.needs_pass() {
-                    law_floats(df, name, keep, |x| sel.push(x))?;
-                }
-            }
-            for (r, sel) in requirements.iter().zip(&mut s.margins) {
-                if sel.needs_pass() {
-                    law_floats(df, &r.margin, keep, |x| sel.push(x))?;
-                }
+            for (name, sel) in pending.iter_mut() {
+                law_floats(df, name, keep, |x| sel.push(x))?;
             }
             Ok(())
         })?;
-        for sel in [&mut s.peak, &mut s.effort].into_iter().chain(&mut s.margins) {
-            if sel.needs_pass() {
-                sel.end_pass();
-            }
-        }
+        pending.into_iter().for_each(|(_, sel)| sel.end_pass());
     }
     let summary = LawSummary::from_columns(law, &s.law_stats());
     let reqs = requirements
